@@ -1,0 +1,42 @@
+//! `aarl`: what users run. Starts and supervises the field server and the takers, runs
+//! experiments, explains decisions and runs the argumentation engine on standard files.
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+mod explain;
+mod grounded;
+
+#[derive(Debug, Parser)]
+#[command(name = "aarl", version, about = "Argumentation Accelerated Reinforcement Learning for RoboCup Takeaway")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Why each taker was told what it was told, for one scenario.
+    Explain(explain::ExplainArgs),
+    /// The grounded extension of an AF or VAF file (ICCMA, ASPARTIX apx or .vaf).
+    Grounded(grounded::GroundedArgs),
+}
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
+        .with_writer(std::io::stderr)
+        .init();
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Explain(args) => explain::main(args),
+        Command::Grounded(args) => grounded::main(args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(err) => {
+            eprintln!("aarl: {err:#}");
+            ExitCode::from(1)
+        }
+    }
+}

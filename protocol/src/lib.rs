@@ -1,0 +1,24 @@
+//! The only vocabulary the aarl processes share: the taker macro actions, how an episode ends,
+//! the observation a taker receives, and the `#[repr(C)]` messages that cross iceoryx2 shared
+//! memory. Everything here is plain data with fixed size, so the same values travel unchanged
+//! through shared memory and through the in-process transport (which is why both give
+//! byte-identical results).
+
+mod action;
+mod message;
+mod observation;
+pub mod service;
+
+pub use action::{ActionCodeError, EndReason, TakerAction};
+pub use message::{
+    ActionMsg, ArgumentBits, ArgumentMsg, ControlKind, ControlMsg, Header, MessageError,
+    ARGUMENT_WORDS, PROTOCOL_VERSION, SERVER_SENDER,
+};
+pub use observation::{Body, Observation};
+
+/// Largest supported N in N-Takeaway (N takers, N+1 keepers).
+pub const MAX_TAKERS: usize = 8;
+/// Largest number of keepers (N+1).
+pub const MAX_KEEPERS: usize = MAX_TAKERS + 1;
+/// Cycles between two taker decisions (paper section 5).
+pub const DECISION_PERIOD: u64 = 5;
