@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod experiment;
 mod explain;
 mod grounded;
 
@@ -20,6 +21,8 @@ enum Command {
     Explain(explain::ExplainArgs),
     /// The grounded extension of an AF or VAF file (ICCMA, ASPARTIX apx or .vaf).
     Grounded(grounded::GroundedArgs),
+    /// Many seeded runs of several strategies: learning curves, plots and statistics (Fig. 4).
+    Experiment(experiment::ExperimentArgs),
 }
 
 fn main() -> ExitCode {
@@ -31,6 +34,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Explain(args) => explain::main(args),
         Command::Grounded(args) => grounded::main(args),
+        Command::Experiment(args) => experiment::main(args),
     };
     match result {
         Ok(code) => code,

@@ -8,6 +8,7 @@ mod action;
 mod message;
 mod observation;
 pub mod service;
+pub mod shm;
 
 pub use action::{ActionCodeError, EndReason, TakerAction};
 pub use message::{

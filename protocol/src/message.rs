@@ -29,16 +29,25 @@ impl Header {
         Header { version: PROTOCOL_VERSION, sender, run_id, episode, cycle }
     }
 
-    /// Validates version, run and cycle against what the receiver expects.
-    pub fn check(&self, run_id: u64, cycle: u64) -> Result<(), MessageError> {
+    /// Validates version and run: what every receiver checks before looking at the cycle.
+    pub fn check_origin(&self, run_id: u64) -> Result<(), MessageError> {
         if self.version != PROTOCOL_VERSION {
             return Err(MessageError::Version { got: self.version });
         }
         if self.run_id != run_id {
             return Err(MessageError::Run { got: self.run_id, expected: run_id });
         }
-        if self.cycle != cycle {
+        Ok(())
+    }
+
+    /// Validates version, run and cycle against what the receiver expects.
+    pub fn check(&self, run_id: u64, cycle: u64) -> Result<(), MessageError> {
+        self.check_origin(run_id)?;
+        if self.cycle < cycle {
             return Err(MessageError::Stale { got: self.cycle, expected: cycle });
+        }
+        if self.cycle > cycle {
+            return Err(MessageError::Future { got: self.cycle, expected: cycle });
         }
         Ok(())
     }
@@ -71,6 +80,18 @@ pub struct ActionMsg {
     pub grounded_digest: u64,
 }
 
+impl ArgumentMsg {
+    pub fn new(header: Header, bits: ArgumentBits) -> ArgumentMsg {
+        ArgumentMsg { header, bits }
+    }
+}
+
+impl ActionMsg {
+    pub fn new(header: Header, action: crate::TakerAction, grounded_digest: u64) -> ActionMsg {
+        ActionMsg { header, action: action.code(), _pad: 0, grounded_digest }
+    }
+}
+
 /// Connection handshake and shutdown.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u32)]
@@ -92,6 +113,10 @@ pub struct ControlMsg {
 }
 
 impl ControlMsg {
+    pub fn new(header: Header, kind: ControlKind, takers: u32) -> ControlMsg {
+        ControlMsg { header, kind: kind as u32, takers }
+    }
+
     pub fn kind(&self) -> Option<ControlKind> {
         match self.kind {
             1 => Some(ControlKind::Hello),
@@ -110,6 +135,12 @@ pub enum MessageError {
     Run { got: u64, expected: u64 },
     #[error("stale message for cycle {got}, expected cycle {expected}")]
     Stale { got: u64, expected: u64 },
+    #[error("message for future cycle {got}, expected cycle {expected}")]
+    Future { got: u64, expected: u64 },
+    #[error("second message from sender {sender} for cycle {cycle}")]
+    Duplicate { sender: u32, cycle: u64 },
+    #[error("observation for taker {got} delivered to taker {expected}")]
+    Observer { got: u32, expected: u32 },
     #[error("sender {got} is not a taker of this run")]
     Sender { got: u32 },
     #[error("argument index {index} is outside the sender's candidate arguments")]
@@ -123,13 +154,12 @@ pub enum MessageError {
 }
 
 impl Observation {
-    /// Validates what a taker must trust before using an observation.
+    /// Validates what a taker must trust before using an observation (version, run, that the
+    /// server sent it, and N).
     pub fn check(&self, run_id: u64, takers: usize) -> Result<(), MessageError> {
-        if self.header.version != PROTOCOL_VERSION {
-            return Err(MessageError::Version { got: self.header.version });
-        }
-        if self.header.run_id != run_id {
-            return Err(MessageError::Run { got: self.header.run_id, expected: run_id });
+        self.header.check_origin(run_id)?;
+        if self.header.sender != SERVER_SENDER {
+            return Err(MessageError::Sender { got: self.header.sender });
         }
         if self.takers as usize != takers || takers == 0 || takers > MAX_TAKERS {
             return Err(MessageError::Takers { got: self.takers });

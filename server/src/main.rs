@@ -1,6 +1,90 @@
-//! `aarl-server`: the field server.
+//! `aarl-server`: the field server. `--standalone` runs the simulation alone with the
+//! keepaway hand-coded takers; the lock-step shared-memory mode (server for `aarl run`) is the
+//! non-standalone path.
 
-fn main() {
-    eprintln!("aarl-server: not built yet");
-    std::process::exit(1);
+use aarl_server::Profile;
+use aarl_server::standalone::{self, StandaloneOptions};
+use clap::Parser;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Debug, Parser)]
+#[command(name = "aarl-server", version, about = "The aarl field server (N-Takeaway simulation)")]
+struct Cli {
+    /// Run the simulation alone with the keepaway framework's hand-coded takers.
+    #[arg(long)]
+    standalone: bool,
+    /// N of N-Takeaway (N takers against N+1 keepers), 1 to 8.
+    #[arg(long, default_value_t = 2)]
+    takers: usize,
+    /// Simulated hours to run (36,000 cycles each).
+    #[arg(long, default_value_t = 1.0)]
+    hours: f64,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Run folder for episodes.csv and summary.json.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Side of the square region in metres.
+    #[arg(long, default_value_t = 40.0)]
+    field: f64,
+    /// Zero every random term of the physics.
+    #[arg(long)]
+    noiseless: bool,
+    /// rcssserver constants: v15-takeaway or classic.
+    #[arg(long, default_value = "v15-takeaway", value_parser = parse_profile)]
+    profile: Profile,
+    /// A keeper holds while no taker is nearer than this (metres).
+    #[arg(long, default_value_t = 5.0)]
+    hold_distance: f64,
+    /// Episode time limit in cycles (none by default).
+    #[arg(long)]
+    timeout: Option<u64>,
+}
+
+fn parse_profile(s: &str) -> Result<Profile, String> {
+    match s {
+        "v15-takeaway" => Ok(Profile::V15Takeaway),
+        "classic" => Ok(Profile::Classic),
+        _ => Err(format!("unknown profile `{s}` (v15-takeaway or classic)")),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    if !cli.standalone {
+        eprintln!(
+            "aarl-server: only --standalone is available in this build (the lock-step mode for \
+             `aarl run` is not here yet); try `aarl-server --standalone --out DIR`"
+        );
+        return ExitCode::from(2);
+    }
+    let Some(out) = cli.out else {
+        eprintln!("aarl-server: --standalone needs --out DIR");
+        return ExitCode::from(2);
+    };
+    let opts = StandaloneOptions {
+        takers: cli.takers,
+        hours: cli.hours,
+        seed: cli.seed,
+        out,
+        field: cli.field,
+        noiseless: cli.noiseless,
+        profile: cli.profile,
+        hold_distance: cli.hold_distance,
+        episode_timeout: cli.timeout,
+    };
+    match standalone::run(&opts) {
+        Ok(s) => {
+            println!(
+                "{} episodes in {:.2} simulated hours: mean {:.2} s (final {:.2} s), {:.0} cycles/s",
+                s.episodes, s.simulated_hours, s.mean_episode_seconds, s.final_mean_episode_seconds, s.cycles_per_second
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("aarl-server: {e}");
+            ExitCode::from(if e.is_bad_input() { 2 } else { 1 })
+        }
+    }
 }

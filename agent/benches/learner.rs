@@ -1,0 +1,73 @@
+//! One learner decision in 3-Takeaway: the state vector from precomputed `Features`,
+//! Q(s', ·) for all 4 actions, ε-greedy and the SARSA(λ) update with look-back advice.
+//! Target ≤ 5 µs. Episodes end every 40 decisions so the trace list is at steady state.
+
+use aarl_agent::features::Features;
+use aarl_agent::scene::Scene;
+use aarl_agent::shaping::{ArgumentationShaping, Shaping, ShapingContext};
+use aarl_agent::{Learner, LearnerConfig, state_vector};
+use aarl_protocol::TakerAction;
+use criterion::{Criterion, criterion_group, criterion_main};
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+use std::hint::black_box;
+
+const N: usize = 3;
+
+fn scenes() -> Vec<Scene> {
+    let mut rng = Pcg64Mcg::seed_from_u64(9);
+    let mut p = || [rng.random_range(-20.0..20.0), rng.random_range(-20.0..20.0)];
+    (0..64)
+        .map(|_| {
+            let keepers: Vec<_> = (0..=N).map(|_| p()).collect();
+            let takers: Vec<_> = (0..N).map(|_| p()).collect();
+            Scene::new(keepers[0], &keepers, &takers).unwrap()
+        })
+        .collect()
+}
+
+fn decision(c: &mut Criterion) {
+    let scenes = scenes();
+    let features: Vec<Features> = scenes.iter().map(Features::new).collect();
+    for bits in [16, 18] {
+        let config = LearnerConfig { table_bits: bits, ..LearnerConfig::default() };
+        let mut learner = Learner::takeaway(&config, N, 1).unwrap();
+        let mut shaping = ArgumentationShaping { c: 2.0 };
+        let mut s = [0.0; state_vector::len(N)];
+        let mut phi = [0.0; N + 1];
+        let mut i = 0usize;
+        let mut run = |with_features: bool| {
+            i += 1;
+            let k = i % scenes.len();
+            let owned;
+            let f = if with_features {
+                owned = Features::new(black_box(&scenes[k]));
+                &owned
+            } else {
+                &features[k]
+            };
+            state_vector::write(f, 0, &mut s).unwrap();
+            let recommended = Some(TakerAction::from_index(i % (N + 1)));
+            let ctx = ShapingContext { scene: &scenes[k], features: f, me: 0, recommended };
+            shaping.potentials(&ctx, &mut phi);
+            if !learner.in_episode() {
+                learner.start_episode(&s, Some(&phi)).unwrap()
+            } else if i % 40 == 0 {
+                learner.end_episode(10.0).unwrap();
+                0
+            } else {
+                learner.step(-1.0, &s, Some(&phi)).unwrap()
+            }
+        };
+        for _ in 0..10_000 {
+            run(false);
+        }
+        c.bench_function(&format!("decision_n3_bits{bits}"), |b| b.iter(|| black_box(run(false))));
+        c.bench_function(&format!("decision_n3_bits{bits}_with_features"), |b| {
+            b.iter(|| black_box(run(true)))
+        });
+    }
+}
+
+criterion_group!(benches, decision);
+criterion_main!(benches);

@@ -1,0 +1,138 @@
+//! Parameters of one independent SARSA(λ) learner. Embedded as the `[learner]` table of a
+//! run's `config.toml`, so every field has the contract default (interface.md, "Learning
+//! defaults") and a partial table is valid.
+
+use serde::{Deserialize, Serialize};
+
+/// SARSA(λ), tile coding and reward parameters. `Default` is the contract: α 0.125, γ 1,
+/// λ 0.2, ε 0.01, 32 tilings, widths 4 m / 10°, rewards −1 per learning step and +10 at the
+/// episode end.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LearnerConfig {
+    /// Learning rate; split evenly over the active tiles (α / #active tiles per weight).
+    pub alpha: f64,
+    /// Discount factor, in (0, 1]: look-back advice divides by it.
+    pub gamma: f64,
+    /// Trace decay λ in [0, 1].
+    pub lambda: f64,
+    /// Exploration rate of the ε-greedy policy, in [0, 1].
+    pub epsilon: f64,
+    /// Single-variable tilings per state variable.
+    pub tilings: usize,
+    /// Tile width of distance variables, metres.
+    pub distance_width: f64,
+    /// Tile width of angle variables, degrees.
+    pub angle_width: f64,
+    /// Reward of every learning step that does not end the episode.
+    pub step_reward: f64,
+    /// Reward of the step that ends the episode.
+    pub end_reward: f64,
+    /// Weight table size per action is `2^table_bits` (hashed tiles); 1..=28.
+    pub table_bits: u32,
+    /// Traces that decay below this are dropped (the keepaway code's minimum trace), which
+    /// keeps the trace list, and so one update, O(active tiles).
+    pub trace_threshold: f64,
+}
+
+impl Default for LearnerConfig {
+    fn default() -> Self {
+        LearnerConfig {
+            alpha: 0.125,
+            gamma: 1.0,
+            lambda: 0.2,
+            epsilon: 0.01,
+            tilings: 32,
+            distance_width: 4.0,
+            angle_width: 10.0,
+            step_reward: -1.0,
+            end_reward: 10.0,
+            table_bits: 16,
+            trace_threshold: 0.01,
+        }
+    }
+}
+
+/// A learner parameter outside its domain; names the `[learner]` key.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("learner.{key} = {value}: {expected}")]
+pub struct ConfigError {
+    pub key: &'static str,
+    pub value: String,
+    pub expected: &'static str,
+}
+
+impl LearnerConfig {
+    /// Checks every parameter, so a learner never starts from values that would make its
+    /// updates meaningless (γ = 0 divides by zero in look-back advice, a width of 0 makes
+    /// every value its own tile at infinity).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        fn bad(key: &'static str, value: impl ToString, expected: &'static str) -> ConfigError {
+            ConfigError { key, value: value.to_string(), expected }
+        }
+        let unit = |x: f64| x.is_finite() && (0.0..=1.0).contains(&x);
+        if !(self.alpha.is_finite() && self.alpha > 0.0) {
+            return Err(bad("alpha", self.alpha, "expected a finite number > 0"));
+        }
+        if !(unit(self.gamma) && self.gamma > 0.0) {
+            return Err(bad("gamma", self.gamma, "expected 0 < gamma <= 1"));
+        }
+        if !unit(self.lambda) {
+            return Err(bad("lambda", self.lambda, "expected 0 <= lambda <= 1"));
+        }
+        if !unit(self.epsilon) {
+            return Err(bad("epsilon", self.epsilon, "expected 0 <= epsilon <= 1"));
+        }
+        if self.tilings == 0 || self.tilings > 1024 {
+            return Err(bad("tilings", self.tilings, "expected 1 to 1024"));
+        }
+        if !(self.distance_width.is_finite() && self.distance_width > 0.0) {
+            return Err(bad("distance_width", self.distance_width, "expected metres > 0"));
+        }
+        if !(self.angle_width.is_finite() && self.angle_width > 0.0) {
+            return Err(bad("angle_width", self.angle_width, "expected degrees > 0"));
+        }
+        if !self.step_reward.is_finite() {
+            return Err(bad("step_reward", self.step_reward, "expected a finite number"));
+        }
+        if !self.end_reward.is_finite() {
+            return Err(bad("end_reward", self.end_reward, "expected a finite number"));
+        }
+        if !(1..=28).contains(&self.table_bits) {
+            return Err(bad("table_bits", self.table_bits, "expected 1 to 28"));
+        }
+        if !unit(self.trace_threshold) {
+            return Err(bad("trace_threshold", self.trace_threshold, "expected 0 to 1"));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_contract_and_a_partial_table_keeps_them() {
+        let c: LearnerConfig = toml::from_str("alpha = 0.25").unwrap();
+        assert_eq!(c.alpha, 0.25);
+        assert_eq!(
+            LearnerConfig { alpha: 0.125, ..c.clone() },
+            LearnerConfig::default()
+        );
+        let d = LearnerConfig::default();
+        assert_eq!((d.gamma, d.lambda, d.epsilon, d.tilings), (1.0, 0.2, 0.01, 32));
+        assert_eq!((d.distance_width, d.angle_width), (4.0, 10.0));
+        assert_eq!((d.step_reward, d.end_reward), (-1.0, 10.0));
+        d.validate().unwrap();
+    }
+
+    #[test]
+    fn unknown_keys_and_bad_values_are_refused_by_name() {
+        assert!(toml::from_str::<LearnerConfig>("alhpa = 0.1").is_err());
+        let c = LearnerConfig { gamma: 0.0, ..LearnerConfig::default() };
+        assert_eq!(c.validate().unwrap_err().key, "gamma");
+        let c = LearnerConfig { table_bits: 40, ..LearnerConfig::default() };
+        assert!(c.validate().unwrap_err().to_string().starts_with("learner.table_bits = 40"));
+    }
+}

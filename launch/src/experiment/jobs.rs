@@ -1,0 +1,391 @@
+//! Running the experiment's runs, `--jobs` at a time, each as a child `aarl run` process in its
+//! own run folder. A folder that already holds a complete `summary.json` from the same settings
+//! is skipped (resuming); a failed run is reported and the others go on.
+
+use super::plan::{Plan, RunSpec};
+use super::results::{self, EPISODES, SUMMARY};
+use super::stats::CYCLES_PER_HOUR;
+use indicatif::{ProgressBar, ProgressState, ProgressStyle};
+use std::ffi::OsString;
+use std::fmt::Write as _;
+use std::fs::File;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::time::Duration;
+
+/// The run's input config (the experiment's `[run]` table with the swept values applied).
+pub const CONFIG_IN: &str = "config-in.toml";
+/// What the child `aarl run` printed (its processes log under `logs/`).
+pub const RUN_LOG: &str = "aarl-run.log";
+/// How often the progress bar reads the running runs' `episodes.csv`.
+const PROGRESS_PERIOD: Duration = Duration::from_millis(250);
+
+/// One run still to do.
+#[derive(Debug, Clone)]
+pub struct Job {
+    /// Run folder relative to the experiment folder, for messages.
+    pub name: String,
+    pub dir: PathBuf,
+    /// Arguments after the program.
+    pub args: Vec<OsString>,
+    /// Simulated cycles the run will play, for the progress bar.
+    pub cycles: u64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    Finished { wall_seconds: f64 },
+    Failed(String),
+    /// Not started because the experiment was interrupted.
+    NotStarted,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum JobsError {
+    #[error("{path}: {source}")]
+    Io { path: String, source: std::io::Error },
+    #[error(
+        "{dir} holds a finished run with other settings ({what}); give another --out or remove that folder"
+    )]
+    Conflict { dir: String, what: String },
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> JobsError + '_ {
+    move |source| JobsError::Io { path: path.display().to_string(), source }
+}
+
+/// The plan's runs split into those already finished in `out` and jobs for the others. The
+/// folder of an unfinished run (interrupted, failed) is emptied so the run starts clean.
+pub fn prepare(out: &Path, plan: &Plan) -> Result<(Vec<RunSpec>, Vec<Job>), JobsError> {
+    let mut done = Vec::new();
+    let mut jobs = Vec::new();
+    for spec in plan.runs() {
+        let series = &plan.series[spec.series];
+        let dir = out.join(&spec.dir);
+        let config = toml::to_string(&series.config).expect("a TOML table always serialises");
+        let config_path = dir.join(CONFIG_IN);
+        if let Some(summary) = results::finished_summary(&dir) {
+            let old_config = std::fs::read_to_string(&config_path).unwrap_or_default();
+            let mut what = Vec::new();
+            if summary.strategy != series.strategy {
+                what.push(format!("strategy {} instead of {}", summary.strategy, series.strategy));
+            }
+            if summary.takers != series.takers {
+                what.push(format!("{} takers instead of {}", summary.takers, series.takers));
+            }
+            if summary.seed != spec.seed {
+                what.push(format!("seed {} instead of {}", summary.seed, spec.seed));
+            }
+            if (summary.simulated_hours - series.hours).abs() > 1e-6 {
+                what.push(format!("{} hours instead of {}", summary.simulated_hours, series.hours));
+            }
+            if old_config != config {
+                what.push(format!("a different {CONFIG_IN}"));
+            }
+            if !what.is_empty() {
+                return Err(JobsError::Conflict { dir: dir.display().to_string(), what: what.join(", ") });
+            }
+            done.push(spec);
+            continue;
+        }
+        if dir.exists() {
+            std::fs::remove_dir_all(&dir).map_err(io(&dir))?;
+        }
+        std::fs::create_dir_all(&dir).map_err(io(&dir))?;
+        std::fs::write(&config_path, &config).map_err(io(&config_path))?;
+        let mut args: Vec<OsString> = vec!["run".into()];
+        let mut flag = |k: &str, v: String| {
+            args.push(k.into());
+            args.push(v.into());
+        };
+        flag("--takers", series.takers.to_string());
+        flag("--strategy", series.strategy.clone());
+        flag("--hours", series.hours.to_string());
+        flag("--seed", spec.seed.to_string());
+        if let Some(t) = plan.transport {
+            flag("--transport", t.as_str().into());
+        }
+        args.extend(["--config".into(), config_path.into_os_string(), "--out".into(), dir.clone().into_os_string()]);
+        jobs.push(Job {
+            name: spec.dir.display().to_string(),
+            dir,
+            args,
+            cycles: (series.hours * CYCLES_PER_HOUR).round() as u64,
+        });
+    }
+    Ok((done, jobs))
+}
+
+/// Runs `program job.args` for every job, `parallel` at a time, and returns each job's outcome
+/// in job order. Once `stop` is set no further job starts.
+pub fn run_all(program: &Path, jobs: &[Job], parallel: usize, resumed: usize, stop: &AtomicBool) -> Vec<Outcome> {
+    let total_runs = jobs.len() + resumed;
+    let bar = progress_bar(jobs.iter().map(|j| j.cycles).sum());
+    let next = AtomicUsize::new(0);
+    let finished = AtomicUsize::new(0);
+    let failed = AtomicUsize::new(0);
+    let done_cycles = AtomicU64::new(0);
+    let workers = parallel.clamp(1, jobs.len().max(1));
+    let running: Mutex<Vec<Option<usize>>> = Mutex::new(vec![None; workers]);
+    let outcomes: Mutex<Vec<Outcome>> = Mutex::new(vec![Outcome::NotStarted; jobs.len()]);
+    let all_done = AtomicBool::new(false);
+    let message = |finished: usize, failed: usize| {
+        let mut m = format!("{}/{total_runs} runs", finished + resumed);
+        if resumed > 0 {
+            let _ = write!(m, " ({resumed} resumed)");
+        }
+        if failed > 0 {
+            let _ = write!(m, ", {failed} failed");
+        }
+        m
+    };
+    bar.set_message(message(0, 0));
+
+    std::thread::scope(|scope| {
+        let (running_ref, done_ref, all_done_ref, bar_ref) = (&running, &done_cycles, &all_done, &bar);
+        scope.spawn(move || {
+            while !all_done_ref.load(Ordering::SeqCst) {
+                let partial: u64 = lock(running_ref)
+                    .iter()
+                    .flatten()
+                    .filter_map(|&i| {
+                        results::last_end_cycle(&jobs[i].dir.join(EPISODES)).map(|c| c.min(jobs[i].cycles))
+                    })
+                    .sum();
+                bar_ref.set_position(done_ref.load(Ordering::SeqCst) + partial);
+                std::thread::sleep(PROGRESS_PERIOD);
+            }
+        });
+        let workers: Vec<_> = (0..workers)
+            .map(|slot| {
+                let (next, finished, failed, done_cycles, running, outcomes, bar) =
+                    (&next, &finished, &failed, &done_cycles, &running, &outcomes, &bar);
+                scope.spawn(move || {
+                    while !stop.load(Ordering::SeqCst) {
+                        let i = next.fetch_add(1, Ordering::SeqCst);
+                        let Some(job) = jobs.get(i) else { break };
+                        lock(running)[slot] = Some(i);
+                        let outcome = run_one(program, job);
+                        lock(running)[slot] = None;
+                        done_cycles.fetch_add(job.cycles, Ordering::SeqCst);
+                        let n = finished.fetch_add(1, Ordering::SeqCst) + 1;
+                        let line = match &outcome {
+                            Outcome::Failed(why) => {
+                                failed.fetch_add(1, Ordering::SeqCst);
+                                Some(format!("run {} failed: {why}", job.name))
+                            }
+                            Outcome::Finished { wall_seconds } if bar.is_hidden() => Some(format!(
+                                "[{}/{total_runs}] {} finished ({wall_seconds:.1} s)",
+                                n + resumed,
+                                job.name
+                            )),
+                            _ => None,
+                        };
+                        if let Some(line) = line {
+                            say(bar, &line);
+                        }
+                        bar.set_message(message(n, failed.load(Ordering::SeqCst)));
+                        lock(outcomes)[i] = outcome;
+                    }
+                })
+            })
+            .collect();
+        for worker in workers {
+            // A worker only panics on a bug; its job stays `NotStarted` and the others finish.
+            let _ = worker.join();
+        }
+        all_done.store(true, Ordering::SeqCst);
+    });
+    bar.set_position(done_cycles.load(Ordering::SeqCst));
+    bar.finish();
+    outcomes.into_inner().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+fn progress_bar(total_cycles: u64) -> ProgressBar {
+    let style = ProgressStyle::with_template(
+        "{elapsed_precise} [{wide_bar:.cyan/blue}] {msg} · {hours} simulated h · ETA {eta}",
+    )
+    .expect("the template is valid")
+    .with_key("hours", |s: &ProgressState, w: &mut dyn std::fmt::Write| {
+        let _ = write!(
+            w,
+            "{:.1}/{:.1}",
+            s.pos() as f64 / CYCLES_PER_HOUR,
+            s.len().unwrap_or(0) as f64 / CYCLES_PER_HOUR
+        );
+    })
+    .progress_chars("=> ");
+    let bar = ProgressBar::new(total_cycles).with_style(style);
+    bar.enable_steady_tick(Duration::from_millis(500));
+    bar
+}
+
+/// A line above the bar, or on stderr when there is no bar (not a terminal).
+fn say(bar: &ProgressBar, line: &str) {
+    if bar.is_hidden() {
+        eprintln!("{line}");
+    } else {
+        bar.println(line);
+    }
+}
+
+fn run_one(program: &Path, job: &Job) -> Outcome {
+    let log_path = job.dir.join(RUN_LOG);
+    let log = match File::create(&log_path) {
+        Ok(f) => f,
+        Err(e) => return Outcome::Failed(format!("{}: {e}", log_path.display())),
+    };
+    let err_log = match log.try_clone() {
+        Ok(f) => f,
+        Err(e) => return Outcome::Failed(format!("{}: {e}", log_path.display())),
+    };
+    let status = Command::new(program)
+        .args(&job.args)
+        .stdin(Stdio::null())
+        .stdout(log)
+        .stderr(err_log)
+        .status();
+    let why = match status {
+        Err(e) => format!("could not start {}: {e}", program.display()),
+        Ok(s) if s.success() => match results::read_summary(&job.dir.join(SUMMARY)) {
+            Ok(summary) => return Outcome::Finished { wall_seconds: summary.wall_seconds },
+            Err(e) => format!("it exited successfully but left no valid summary ({e})"),
+        },
+        Ok(s) => describe(s),
+    };
+    Outcome::Failed(format!("{why}{}", tail(&log_path)))
+}
+
+fn describe(status: std::process::ExitStatus) -> String {
+    use std::os::unix::process::ExitStatusExt;
+    match (status.code(), status.signal()) {
+        (Some(code), _) => format!("exit code {code}"),
+        (None, Some(sig)) => format!("killed by signal {sig}"),
+        _ => "unknown exit status".into(),
+    }
+}
+
+/// The last lines of a run's log, to say why it failed without opening the file.
+fn tail(log: &Path) -> String {
+    let text = std::fs::read_to_string(log).unwrap_or_default();
+    let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
+    if lines.is_empty() {
+        return String::new();
+    }
+    let last = &lines[lines.len().saturating_sub(3)..];
+    format!("; {} ends with:\n    {}", log.display(), last.join("\n    "))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::plan::{Overrides, Plan};
+    use super::super::results::fixtures;
+    use super::*;
+
+    fn plan(text: &str) -> Plan {
+        let path = tempfile::NamedTempFile::new().unwrap();
+        std::fs::write(path.path(), text).unwrap();
+        Plan::from_file(path.path(), Overrides::default()).unwrap()
+    }
+
+    #[test]
+    fn prepare_skips_finished_runs_and_restarts_unfinished_ones() {
+        let out = tempfile::tempdir().unwrap();
+        let p = plan("takers = 2\nstrategies = [\"aarl\", \"sarsa\"]\nruns = 2\nhours = 0.5\ntransport = \"in-process\"\n[run]\nlearner = { alpha = 0.1 }");
+        let (done, jobs) = prepare(out.path(), &p).unwrap();
+        assert!(done.is_empty());
+        assert_eq!(jobs.len(), 4);
+        let args: Vec<String> = jobs[1].args.iter().map(|a| a.to_string_lossy().into_owned()).collect();
+        let dir = out.path().join("aarl-2t-s2");
+        assert_eq!(
+            args,
+            [
+                "run", "--takers", "2", "--strategy", "aarl", "--hours", "0.5", "--seed", "2", "--transport", "in-process",
+                "--config", &dir.join(CONFIG_IN).display().to_string(), "--out", &dir.display().to_string()
+            ]
+        );
+        assert_eq!(jobs[1].cycles, 18_000);
+        assert_eq!(std::fs::read_to_string(dir.join(CONFIG_IN)).unwrap(), "[learner]\nalpha = 0.1\n");
+
+        // aarl-2t-s1 finished; sarsa-2t-s1 was interrupted (episodes but no summary).
+        fixtures::write_run(&out.path().join("aarl-2t-s1"), "aarl", 2, 1, 18_000, &[(50, 50)]);
+        let partial = out.path().join("sarsa-2t-s1");
+        std::fs::write(partial.join(EPISODES), "episode,start_cycle,end_cycle,duration_cycles,end_reason\n").unwrap();
+        let (done, jobs) = prepare(out.path(), &p).unwrap();
+        assert_eq!(done.iter().map(|s| s.dir.display().to_string()).collect::<Vec<_>>(), ["aarl-2t-s1"]);
+        assert_eq!(jobs.iter().map(|j| j.name.as_str()).collect::<Vec<_>>(), ["aarl-2t-s2", "sarsa-2t-s1", "sarsa-2t-s2"]);
+        assert!(!partial.join(EPISODES).exists(), "an unfinished run starts from a clean folder");
+        assert!(out.path().join("aarl-2t-s1").join(SUMMARY).exists(), "a finished run is left alone");
+    }
+
+    #[test]
+    fn a_finished_run_with_other_settings_is_not_reused() {
+        let out = tempfile::tempdir().unwrap();
+        let p = plan("strategies = [\"aarl\"]\nruns = 1\nhours = 0.5");
+        prepare(out.path(), &p).unwrap();
+        fixtures::write_run(&out.path().join("aarl-2t-s1"), "aarl", 2, 1, 36_000, &[(50, 50)]);
+        let err = prepare(out.path(), &p).unwrap_err().to_string();
+        assert!(err.contains("aarl-2t-s1 holds a finished run with other settings (1 hours instead of 0.5)"), "{err}");
+        let changed = plan("strategies = [\"aarl\"]\nruns = 1\nhours = 1\n[run]\nx = 1");
+        let err = prepare(out.path(), &changed).unwrap_err().to_string();
+        assert!(err.contains("a different config-in.toml"), "{err}");
+    }
+
+    /// A shell stands in for `aarl run`: `$9` is the seed, `${13}` the run folder.
+    fn shell_jobs(out: &Path, runs: u32) -> Vec<Job> {
+        let p = plan(&format!("strategies = [\"sarsa\"]\nruns = {runs}\nhours = 0.01"));
+        let (_, jobs) = prepare(out, &p).unwrap();
+        let script = r#"
+dir="${13}"
+if [ "$9" = 2 ]; then echo "deadline passed" >&2; exit 1; fi
+printf 'episode,start_cycle,end_cycle,duration_cycles,end_reason\n1,0,60,60,taken\n' > "$dir/episodes.csv"
+printf '{"takers":2,"strategy":"sarsa","seed":%s,"simulated_hours":0.01,"cycles":360,"episodes":1,"wall_seconds":0.25}' "$9" > "$dir/summary.json"
+"#;
+        jobs.into_iter()
+            .map(|mut j| {
+                let mut args: Vec<OsString> = vec!["-c".into(), script.into(), "aarl".into()];
+                args.extend(j.args);
+                j.args = args;
+                j
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_failed_run_is_reported_and_the_others_go_on() {
+        let out = tempfile::tempdir().unwrap();
+        let jobs = shell_jobs(out.path(), 4);
+        let outcomes = run_all(Path::new("/bin/sh"), &jobs, 2, 0, &AtomicBool::new(false));
+        assert_eq!(outcomes.len(), 4);
+        assert_eq!(outcomes[0], Outcome::Finished { wall_seconds: 0.25 });
+        match &outcomes[1] {
+            Outcome::Failed(why) => assert!(why.starts_with("exit code 1;") && why.ends_with("deadline passed"), "{why}"),
+            other => panic!("seed 2 should fail, got {other:?}"),
+        }
+        assert_eq!(outcomes[2], Outcome::Finished { wall_seconds: 0.25 });
+        assert_eq!(outcomes[3], Outcome::Finished { wall_seconds: 0.25 });
+        assert!(out.path().join("sarsa-2t-s4").join(RUN_LOG).exists());
+    }
+
+    #[test]
+    fn no_run_starts_once_stopped() {
+        let out = tempfile::tempdir().unwrap();
+        let jobs = shell_jobs(out.path(), 3);
+        let outcomes = run_all(Path::new("/bin/sh"), &jobs, 1, 0, &AtomicBool::new(true));
+        assert_eq!(outcomes, vec![Outcome::NotStarted; 3]);
+    }
+
+    #[test]
+    fn a_missing_program_fails_the_run() {
+        let out = tempfile::tempdir().unwrap();
+        let jobs = shell_jobs(out.path(), 1);
+        let outcomes = run_all(Path::new("/nonexistent/aarl"), &jobs, 1, 0, &AtomicBool::new(false));
+        assert!(matches!(&outcomes[0], Outcome::Failed(w) if w.starts_with("could not start /nonexistent/aarl")));
+    }
+}

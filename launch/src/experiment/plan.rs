@@ -1,0 +1,671 @@
+//! What an experiment runs: a preset or a TOML file expanded into series (one learning curve
+//! each: a strategy at N takers with one assignment of the swept parameters) and their seeded
+//! runs. The presets are TOML files too (`launch/assets/experiments/`), parsed by the same code,
+//! so a user can copy one and edit it.
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use toml::{Spanned, Table, Value};
+
+/// Every strategy `aarl run --strategy` accepts.
+pub const STRATEGIES: [&str; 7] =
+    ["aarl", "sarsa", "hand-coded", "keepaway", "separation", "role", "combined"];
+/// Strategies that do not learn: their level is constant, drawn as a horizontal line.
+pub const FIXED_STRATEGIES: [&str; 2] = ["hand-coded", "keepaway"];
+/// The strategy compared against every other one in the report.
+pub const REFERENCE_STRATEGY: &str = "aarl";
+/// `[run]` keys that the experiment sets per run through `aarl run` flags.
+const RUN_FLAG_KEYS: [&str; 6] = ["takers", "strategy", "seed", "hours", "transport", "out"];
+
+const FIG4_2: &str = include_str!("../../assets/experiments/fig4-2.toml");
+const FIG4_3: &str = include_str!("../../assets/experiments/fig4-3.toml");
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Preset {
+    /// Fig. 4, upper panel: 2-Takeaway.
+    #[value(name = "fig4-2")]
+    Fig4Two,
+    /// Fig. 4, lower panel: 3-Takeaway.
+    #[value(name = "fig4-3")]
+    Fig4Three,
+}
+
+impl Preset {
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::Fig4Two => "fig4-2",
+            Preset::Fig4Three => "fig4-3",
+        }
+    }
+
+    fn text(self) -> &'static str {
+        match self {
+            Preset::Fig4Two => FIG4_2,
+            Preset::Fig4Three => FIG4_3,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Transport {
+    Shm,
+    InProcess,
+}
+
+impl Transport {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Transport::Shm => "shm",
+            Transport::InProcess => "in-process",
+        }
+    }
+}
+
+/// A level a learner's curve has to reach: seconds of mean episode duration, or the level of
+/// another strategy of the same panel (e.g. the hand-coded takers).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Threshold {
+    Seconds(f64),
+    Strategy(String),
+}
+
+/// Command-line values that replace the file's.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Overrides {
+    pub runs: Option<u32>,
+    pub hours: Option<f64>,
+    pub transport: Option<Transport>,
+}
+
+/// The fully expanded experiment.
+#[derive(Debug, Clone, Serialize)]
+pub struct Plan {
+    pub name: String,
+    /// Where it came from: `preset fig4-2` or the config file's path.
+    pub source: String,
+    pub runs: u32,
+    pub base_seed: u64,
+    pub hours: f64,
+    pub fixed_hours: f64,
+    pub bin_hours: f64,
+    pub final_fraction: f64,
+    pub transport: Option<Transport>,
+    pub thresholds: Vec<Threshold>,
+    pub series: Vec<Series>,
+}
+
+/// One learning curve: all runs of one strategy at N takers with one assignment of swept values.
+#[derive(Debug, Clone, Serialize)]
+pub struct Series {
+    pub strategy: String,
+    pub takers: u32,
+    /// The swept values, e.g. `learner.c=1`; empty when nothing is swept for this series.
+    pub variant: String,
+    pub hours: f64,
+    pub learning: bool,
+    /// Written to each run's `config-in.toml`.
+    pub config: Table,
+    /// Folder (relative to the experiment folder) holding this series' run folders.
+    #[serde(skip)]
+    pub folder: PathBuf,
+}
+
+impl Series {
+    /// How the series is named in tables and legends.
+    pub fn label(&self) -> String {
+        if self.variant.is_empty() {
+            self.strategy.clone()
+        } else {
+            format!("{} [{}]", self.strategy, self.variant)
+        }
+    }
+}
+
+/// One run of a series. Run `index` of every series uses seed `base_seed + index` (common random
+/// numbers: strategies are compared on the same seeds).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RunSpec {
+    pub series: usize,
+    pub index: u32,
+    pub seed: u64,
+    /// Relative to the experiment folder: `[variant/]<strategy>-<N>t-s<seed>`.
+    pub dir: PathBuf,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    #[error("{file}: {source}")]
+    Read { file: String, source: std::io::Error },
+    #[error("{file}:{line}: {message}")]
+    At { file: String, line: usize, message: String },
+    #[error("{0}")]
+    Invalid(String),
+}
+
+impl Plan {
+    pub fn from_preset(preset: Preset, overrides: Overrides) -> Result<Plan, PlanError> {
+        parse(preset.text(), &format!("preset {}", preset.name()), preset.name(), overrides)
+    }
+
+    pub fn from_file(path: &Path, overrides: Overrides) -> Result<Plan, PlanError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| PlanError::Read { file: file.clone(), source })?;
+        let stem = path.file_stem().map_or("experiment".into(), |s| s.to_string_lossy());
+        parse(&text, &file, &stem, overrides)
+    }
+
+    /// Every run, series by series, seeds in order.
+    pub fn runs(&self) -> Vec<RunSpec> {
+        let mut out = Vec::with_capacity(self.series.len() * self.runs as usize);
+        for (i, series) in self.series.iter().enumerate() {
+            for index in 0..self.runs {
+                let seed = self.base_seed + u64::from(index);
+                let name = format!("{}-{}t-s{seed}", series.strategy, series.takers);
+                out.push(RunSpec { series: i, index, seed, dir: series.folder.join(name) });
+            }
+        }
+        out
+    }
+
+    /// The distinct taker counts, in the order the file gives them (one plot panel each).
+    pub fn taker_counts(&self) -> Vec<u32> {
+        let mut out: Vec<u32> = Vec::new();
+        for s in &self.series {
+            if !out.contains(&s.takers) {
+                out.push(s.takers);
+            }
+        }
+        out
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+enum OneOrMany<T> {
+    One(T),
+    Many(Vec<T>),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct File {
+    name: Option<String>,
+    takers: Option<Spanned<OneOrMany<i64>>>,
+    strategies: Option<Spanned<Vec<Spanned<String>>>>,
+    runs: Option<Spanned<i64>>,
+    base_seed: Option<Spanned<i64>>,
+    hours: Option<Spanned<f64>>,
+    fixed_hours: Option<Spanned<f64>>,
+    bin_hours: Option<Spanned<f64>>,
+    final_fraction: Option<Spanned<f64>>,
+    transport: Option<Transport>,
+    thresholds: Option<Vec<Spanned<Threshold>>>,
+    run: Option<Spanned<Table>>,
+    sweep: Option<BTreeMap<String, Spanned<Value>>>,
+    sweep_strategies: Option<Spanned<Vec<Spanned<String>>>>,
+}
+
+/// Reports problems at their line in the file.
+struct Source<'a> {
+    file: &'a str,
+    text: &'a str,
+}
+
+impl Source<'_> {
+    fn line(&self, offset: usize) -> usize {
+        let end = offset.min(self.text.len());
+        self.text.as_bytes()[..end].iter().filter(|&&b| b == b'\n').count() + 1
+    }
+
+    fn at(&self, span: std::ops::Range<usize>, message: impl Into<String>) -> PlanError {
+        PlanError::At { file: self.file.into(), line: self.line(span.start), message: message.into() }
+    }
+}
+
+fn parse(text: &str, file: &str, default_name: &str, ov: Overrides) -> Result<Plan, PlanError> {
+    let src = Source { file, text };
+    let f: File = toml::from_str(text).map_err(|e| PlanError::At {
+        file: file.into(),
+        line: e.span().map_or(1, |s| src.line(s.start)),
+        message: e.message().trim().to_string(),
+    })?;
+
+    let takers: Vec<u32> = match &f.takers {
+        None => vec![2],
+        Some(t) => {
+            let values = match t.get_ref() {
+                OneOrMany::One(n) => vec![*n],
+                OneOrMany::Many(v) => v.clone(),
+            };
+            let max = aarl_protocol::MAX_TAKERS as i64;
+            if values.is_empty() {
+                return Err(src.at(t.span(), "`takers` is empty"));
+            }
+            let mut out = Vec::new();
+            for n in values {
+                if !(1..=max).contains(&n) {
+                    return Err(src.at(t.span(), format!("takers must be 1 to {max}, not {n}")));
+                }
+                if out.contains(&(n as u32)) {
+                    return Err(src.at(t.span(), format!("takers {n} is listed twice")));
+                }
+                out.push(n as u32);
+            }
+            out
+        }
+    };
+
+    let strategies: Vec<String> = match &f.strategies {
+        None => vec!["aarl".into(), "sarsa".into(), "hand-coded".into()],
+        Some(list) => {
+            if list.get_ref().is_empty() {
+                return Err(src.at(list.span(), "`strategies` is empty"));
+            }
+            let mut out: Vec<String> = Vec::new();
+            for s in list.get_ref() {
+                check_strategy(&src, s)?;
+                if out.contains(s.get_ref()) {
+                    return Err(src.at(s.span(), format!("strategy `{}` is listed twice", s.get_ref())));
+                }
+                out.push(s.get_ref().clone());
+            }
+            out
+        }
+    };
+
+    let runs = match (ov.runs, &f.runs) {
+        (Some(0), _) => return Err(PlanError::Invalid("--runs must be at least 1".into())),
+        (Some(r), _) => r,
+        (None, None) => 30,
+        (None, Some(r)) => match u32::try_from(*r.get_ref()) {
+            Ok(n) if n >= 1 => n,
+            _ => return Err(src.at(r.span(), "`runs` must be at least 1")),
+        },
+    };
+    let base_seed = match &f.base_seed {
+        None => 1,
+        Some(s) => u64::try_from(*s.get_ref())
+            .map_err(|_| src.at(s.span(), "`base_seed` must not be negative"))?,
+    };
+
+    let hours = match ov.hours {
+        Some(h) if !(h.is_finite() && h > 0.0) => {
+            return Err(PlanError::Invalid(format!("--hours must be positive, not {h}")));
+        }
+        Some(h) => h,
+        None => positive(&src, f.hours.as_ref(), "hours")?.unwrap_or(20.0),
+    };
+    let fixed_hours = positive(&src, f.fixed_hours.as_ref(), "fixed_hours")?.unwrap_or(hours).min(hours);
+    let final_fraction = positive(&src, f.final_fraction.as_ref(), "final_fraction")?.unwrap_or(0.1);
+    if final_fraction > 1.0 {
+        let span = f.final_fraction.as_ref().map_or(0..0, Spanned::span);
+        return Err(src.at(span, "`final_fraction` must be at most 1"));
+    }
+
+    let config = match &f.run {
+        None => Table::new(),
+        Some(t) => {
+            if let Some(key) = RUN_FLAG_KEYS.iter().find(|k| t.get_ref().contains_key(**k)) {
+                return Err(src.at(
+                    t.span(),
+                    format!("`{key}` is set by the experiment for every run; give it at the top level, not in [run]"),
+                ));
+            }
+            t.get_ref().clone()
+        }
+    };
+
+    let sweep_only: Option<Vec<String>> = match &f.sweep_strategies {
+        None => None,
+        Some(list) => {
+            let mut out = Vec::new();
+            for s in list.get_ref() {
+                if !strategies.contains(s.get_ref()) {
+                    return Err(src.at(
+                        s.span(),
+                        format!("`{}` in sweep_strategies is not one of this experiment's strategies", s.get_ref()),
+                    ));
+                }
+                out.push(s.get_ref().clone());
+            }
+            Some(out)
+        }
+    };
+
+    let axes = sweep_axes(&src, f.sweep.as_ref())?;
+    let variants = variants(&axes);
+
+    let mut series = Vec::new();
+    for &n in &takers {
+        for strategy in &strategies {
+            let learning = !FIXED_STRATEGIES.contains(&strategy.as_str());
+            let swept = sweep_only.as_ref().is_none_or(|only| only.contains(strategy));
+            let assignments: &[Vec<(usize, usize)>] =
+                if swept && !axes.is_empty() { &variants } else { &[] };
+            if assignments.is_empty() {
+                let h = if learning { hours } else { fixed_hours };
+                series.push(Series {
+                    strategy: strategy.clone(),
+                    takers: n,
+                    variant: String::new(),
+                    hours: h,
+                    learning,
+                    config: config.clone(),
+                    folder: PathBuf::new(),
+                });
+                continue;
+            }
+            for assignment in assignments {
+                let mut cfg = config.clone();
+                let mut h = if learning { hours } else { fixed_hours };
+                let mut parts = Vec::new();
+                for &(axis, value) in assignment {
+                    let a = &axes[axis];
+                    let v = &a.values[value];
+                    parts.push(format!("{}={}", a.key, show(v)));
+                    if a.key == "hours" {
+                        h = v.as_float().or_else(|| v.as_integer().map(|i| i as f64)).unwrap_or(h);
+                        if !learning {
+                            h = h.min(fixed_hours);
+                        }
+                    } else {
+                        set_path(&mut cfg, &a.key).map_err(|m| src.at(a.span.clone(), m))?
+                            .clone_from(v);
+                    }
+                }
+                let variant = parts.join(",");
+                let folder = PathBuf::from(slug(&variant));
+                series.push(Series { strategy: strategy.clone(), takers: n, variant, hours: h, learning, config: cfg, folder });
+            }
+        }
+    }
+
+    let max_hours = series.iter().map(|s| s.hours).fold(0.0, f64::max);
+    let bin_hours = positive(&src, f.bin_hours.as_ref(), "bin_hours")?.unwrap_or(max_hours / 40.0);
+
+    let mut thresholds = Vec::new();
+    for t in f.thresholds.unwrap_or_default() {
+        match t.get_ref() {
+            Threshold::Seconds(s) if !(s.is_finite() && *s > 0.0) => {
+                return Err(src.at(t.span(), "a threshold in seconds must be positive"));
+            }
+            Threshold::Strategy(s) if !strategies.contains(s) => {
+                return Err(src.at(
+                    t.span(),
+                    format!("threshold `{s}` names no strategy of this experiment (give seconds or a strategy)"),
+                ));
+            }
+            _ => thresholds.push(t.into_inner()),
+        }
+    }
+
+    Ok(Plan {
+        name: f.name.unwrap_or_else(|| default_name.to_string()),
+        source: file.to_string(),
+        runs,
+        base_seed,
+        hours,
+        fixed_hours,
+        bin_hours,
+        final_fraction,
+        transport: ov.transport.or(f.transport),
+        thresholds,
+        series,
+    })
+}
+
+fn check_strategy(src: &Source<'_>, s: &Spanned<String>) -> Result<(), PlanError> {
+    if STRATEGIES.contains(&s.get_ref().as_str()) {
+        Ok(())
+    } else {
+        Err(src.at(
+            s.span(),
+            format!("unknown strategy `{}` (expected one of: {})", s.get_ref(), STRATEGIES.join(", ")),
+        ))
+    }
+}
+
+fn positive(src: &Source<'_>, v: Option<&Spanned<f64>>, key: &str) -> Result<Option<f64>, PlanError> {
+    match v {
+        None => Ok(None),
+        Some(v) if v.get_ref().is_finite() && *v.get_ref() > 0.0 => Ok(Some(*v.get_ref())),
+        Some(v) => Err(src.at(v.span(), format!("`{key}` must be positive, not {}", v.get_ref()))),
+    }
+}
+
+/// One swept parameter: a dotted path into the run config (or `hours`) and its values.
+#[derive(Debug)]
+struct Axis {
+    key: String,
+    values: Vec<Value>,
+    span: std::ops::Range<usize>,
+}
+
+/// `[sweep]` entries are lists of values; nested tables (`learner.c = [..]` written as a dotted
+/// key) name the path to the parameter. Keys come out sorted, so variants are deterministic.
+fn sweep_axes(src: &Source<'_>, sweep: Option<&BTreeMap<String, Spanned<Value>>>) -> Result<Vec<Axis>, PlanError> {
+    let mut axes = Vec::new();
+    for (key, value) in sweep.into_iter().flatten() {
+        flatten(src, key.clone(), value.get_ref(), value.span(), &mut axes)?;
+    }
+    Ok(axes)
+}
+
+fn flatten(
+    src: &Source<'_>,
+    key: String,
+    value: &Value,
+    span: std::ops::Range<usize>,
+    out: &mut Vec<Axis>,
+) -> Result<(), PlanError> {
+    match value {
+        Value::Array(values) if values.is_empty() => Err(src.at(span, format!("sweep `{key}` has no values"))),
+        Value::Array(values) => {
+            if RUN_FLAG_KEYS.contains(&key.as_str()) && key != "hours" {
+                return Err(src.at(
+                    span,
+                    format!("`{key}` cannot be swept here; list its values at the top level of the file"),
+                ));
+            }
+            if key == "hours" && !values.iter().all(|v| v.as_float().is_some_and(|h| h > 0.0) || v.as_integer().is_some_and(|h| h > 0)) {
+                return Err(src.at(span, "swept `hours` must be positive numbers"));
+            }
+            out.push(Axis { key, values: values.clone(), span });
+            Ok(())
+        }
+        Value::Table(t) => {
+            for (k, v) in t {
+                flatten(src, format!("{key}.{k}"), v, span.clone(), out)?;
+            }
+            Ok(())
+        }
+        _ => Err(src.at(span, format!("sweep `{key}` must be a list of values, e.g. `{key} = [1, 2]`"))),
+    }
+}
+
+/// The Cartesian product of the axes, as (axis, value index) pairs; the last axis varies fastest.
+fn variants(axes: &[Axis]) -> Vec<Vec<(usize, usize)>> {
+    let mut out: Vec<Vec<(usize, usize)>> = vec![Vec::new()];
+    for (a, axis) in axes.iter().enumerate() {
+        out = out
+            .into_iter()
+            .flat_map(|prefix| {
+                (0..axis.values.len()).map(move |v| {
+                    let mut next = prefix.clone();
+                    next.push((a, v));
+                    next
+                })
+            })
+            .collect();
+    }
+    out
+}
+
+/// The slot for a dotted path in a run config, creating tables on the way.
+fn set_path<'t>(table: &'t mut Table, path: &str) -> Result<&'t mut Value, String> {
+    let mut parts = path.split('.').peekable();
+    let mut current = table;
+    while let Some(part) = parts.next() {
+        if parts.peek().is_none() {
+            return Ok(current.entry(part).or_insert(Value::Boolean(false)));
+        }
+        let next = current.entry(part).or_insert_with(|| Value::Table(Table::new()));
+        current = match next {
+            Value::Table(t) => t,
+            _ => return Err(format!("sweep `{path}`: `{part}` in [run] is not a table")),
+        };
+    }
+    Err(format!("sweep key `{path}` is empty"))
+}
+
+fn show(v: &Value) -> String {
+    match v {
+        Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// A folder name for a variant: keeps letters, digits and `.=,-_`.
+fn slug(variant: &str) -> String {
+    variant
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() || ".=,-_".contains(c) { c } else { '_' })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan(text: &str) -> Result<Plan, PlanError> {
+        parse(text, "exp.toml", "exp", Overrides::default())
+    }
+
+    fn error(text: &str) -> String {
+        plan(text).expect_err("should be rejected").to_string()
+    }
+
+    #[test]
+    fn presets_reproduce_fig4() {
+        for (preset, takers) in [(Preset::Fig4Two, 2), (Preset::Fig4Three, 3)] {
+            let p = Plan::from_preset(preset, Overrides::default()).unwrap();
+            assert_eq!(p.name, preset.name());
+            assert_eq!(p.runs, 30);
+            let names: Vec<_> = p.series.iter().map(|s| s.strategy.as_str()).collect();
+            assert_eq!(names, ["aarl", "sarsa", "hand-coded"]);
+            assert!(p.series.iter().all(|s| s.takers == takers));
+            assert_eq!(p.runs().len(), 90);
+            assert_eq!(p.thresholds, [Threshold::Strategy("hand-coded".into())]);
+        }
+    }
+
+    #[test]
+    fn shipped_example_files_parse() {
+        let text = include_str!("../../assets/experiments/baselines.toml");
+        let p = parse(text, "baselines.toml", "baselines", Overrides::default()).unwrap();
+        assert_eq!(p.taker_counts(), [2, 3, 4]);
+        assert_eq!(p.series.len(), 21);
+    }
+
+    #[test]
+    fn seeds_are_common_to_all_strategies_and_folders_follow_the_contract() {
+        let p = plan("takers = 3\nstrategies = [\"aarl\", \"sarsa\"]\nruns = 2\nbase_seed = 7").unwrap();
+        let dirs: Vec<_> = p.runs().iter().map(|r| (r.dir.display().to_string(), r.seed)).collect();
+        assert_eq!(
+            dirs,
+            [("aarl-3t-s7".into(), 7), ("aarl-3t-s8".into(), 8), ("sarsa-3t-s7".into(), 7), ("sarsa-3t-s8".into(), 8)]
+        );
+    }
+
+    #[test]
+    fn overrides_replace_file_values_and_cap_fixed_hours() {
+        let text = "strategies = [\"aarl\", \"hand-coded\"]\nruns = 5\nhours = 10\nfixed_hours = 2";
+        let ov = Overrides { runs: Some(2), hours: Some(1.0), transport: Some(Transport::InProcess) };
+        let p = parse(text, "f", "f", ov).unwrap();
+        assert_eq!(p.runs, 2);
+        assert_eq!(p.series[0].hours, 1.0);
+        assert_eq!(p.series[1].hours, 1.0, "fixed runs never last longer than learning runs");
+        assert_eq!(p.transport, Some(Transport::InProcess));
+        assert!((p.bin_hours - 1.0 / 40.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn sweep_expands_to_the_cartesian_product_with_run_config_passed_through() {
+        let text = r#"
+strategies = ["aarl", "sarsa"]
+runs = 1
+sweep_strategies = ["aarl"]
+[run]
+learner = { alpha = 0.125 }
+[sweep]
+learner.c = [1, 2]
+"learner.lambda" = [0.2, 0.5]
+"#;
+        let p = plan(text).unwrap();
+        let labels: Vec<_> = p.series.iter().map(Series::label).collect();
+        assert_eq!(
+            labels,
+            [
+                "aarl [learner.c=1,learner.lambda=0.2]",
+                "aarl [learner.c=1,learner.lambda=0.5]",
+                "aarl [learner.c=2,learner.lambda=0.2]",
+                "aarl [learner.c=2,learner.lambda=0.5]",
+                "sarsa",
+            ]
+        );
+        let learner = p.series[3].config["learner"].as_table().unwrap();
+        assert_eq!(learner["alpha"].as_float(), Some(0.125));
+        assert_eq!(learner["c"].as_integer(), Some(2));
+        assert_eq!(learner["lambda"].as_float(), Some(0.5));
+        assert!(!p.series[4].config["learner"].as_table().unwrap().contains_key("c"));
+        let dirs: Vec<_> = p.runs().iter().map(|r| r.dir.display().to_string()).collect();
+        assert_eq!(dirs[1], "learner.c=1,learner.lambda=0.5/aarl-2t-s1");
+        assert_eq!(dirs[4], "sarsa-2t-s1");
+    }
+
+    #[test]
+    fn hours_can_be_swept() {
+        let p = plan("strategies = [\"sarsa\"]\n[sweep]\nhours = [1, 2.5]").unwrap();
+        let hours: Vec<_> = p.series.iter().map(|s| s.hours).collect();
+        assert_eq!(hours, [1.0, 2.5]);
+        assert!(p.series.iter().all(|s| !s.config.contains_key("hours")));
+    }
+
+    #[test]
+    fn thresholds_take_seconds_or_a_strategy() {
+        let p = plan("thresholds = [6.5, \"hand-coded\", 7]").unwrap();
+        assert_eq!(
+            p.thresholds,
+            [Threshold::Seconds(6.5), Threshold::Strategy("hand-coded".into()), Threshold::Seconds(7.0)]
+        );
+    }
+
+    #[test]
+    fn bad_input_is_reported_with_file_and_line() {
+        assert_eq!(error("runs = 3\nstrategies = [\"aarl\", \"sarsa-x\"]\n").split(" (").next().unwrap(),
+            "exp.toml:2: unknown strategy `sarsa-x`");
+        assert!(error("runs = 3\n\ntakers = 9\n").starts_with("exp.toml:3: takers must be 1 to 8"));
+        assert!(error("runs = 0\n").starts_with("exp.toml:1: `runs` must be at least 1"));
+        assert!(error("\nhours = -1\n").starts_with("exp.toml:2: `hours` must be positive"));
+        assert!(error("runs = 1\nrunz = 2\n").starts_with("exp.toml:2: unknown field `runz`"), "{}", error("runs = 1\nrunz = 2\n"));
+        assert!(error("runs = 1\nhours = [\n").starts_with("exp.toml:2"), "{}", error("runs = 1\nhours = [\n"));
+        assert!(error("[run]\ntakers = 3\n").contains("`takers` is set by the experiment"));
+        assert!(error("\n[sweep]\nlearner.c = 2\n").starts_with("exp.toml:3: sweep `learner.c` must be a list"));
+        assert!(error("[sweep]\ntakers = [2, 3]\n").contains("cannot be swept here"));
+        assert!(error("strategies = [\"aarl\"]\nthresholds = [\"sarsa\"]").starts_with("exp.toml:2: threshold `sarsa` names no strategy"));
+        assert!(error("strategies = [\"aarl\", \"aarl\"]").contains("listed twice"));
+        assert!(error("strategies = [\"aarl\"]\nsweep_strategies = [\"sarsa\"]").starts_with("exp.toml:2:"));
+        assert!(error("[run]\nlearner = 1\n[sweep]\nlearner.c = [1]").contains("`learner` in [run] is not a table"));
+        assert!(error("transport = \"udp\"").starts_with("exp.toml:1:"));
+    }
+
+    #[test]
+    fn a_missing_file_names_the_file() {
+        let err = Plan::from_file(Path::new("/nonexistent/exp.toml"), Overrides::default()).unwrap_err();
+        assert!(err.to_string().starts_with("/nonexistent/exp.toml: "), "{err}");
+    }
+}

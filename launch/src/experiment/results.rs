@@ -1,0 +1,183 @@
+//! What a finished run left in its folder: `summary.json` (written atomically at the end, so
+//! its presence marks a complete run) and `episodes.csv`.
+
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+pub const SUMMARY: &str = "summary.json";
+pub const EPISODES: &str = "episodes.csv";
+const EPISODES_HEADER: [&str; 5] = ["episode", "start_cycle", "end_cycle", "duration_cycles", "end_reason"];
+
+/// The `summary.json` fields the experiment uses (the file holds more).
+#[derive(Debug, Clone, Deserialize)]
+pub struct RunSummary {
+    pub takers: u32,
+    pub strategy: String,
+    pub seed: u64,
+    pub simulated_hours: f64,
+    pub cycles: u64,
+    pub episodes: u64,
+    pub wall_seconds: f64,
+    #[serde(default)]
+    pub transport: Option<String>,
+}
+
+/// One finished episode, as the experiment needs it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Episode {
+    pub end_cycle: u64,
+    pub duration_cycles: u64,
+}
+
+#[derive(Debug, Clone)]
+pub struct RunData {
+    pub dir: PathBuf,
+    pub summary: RunSummary,
+    pub episodes: Vec<Episode>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum DataError {
+    #[error("{file}: {source}")]
+    Io { file: String, source: std::io::Error },
+    #[error("{file}: {message}")]
+    Json { file: String, message: String },
+    #[error("{file}:{line}: {message}")]
+    Csv { file: String, line: u64, message: String },
+}
+
+/// The summary of a complete run, or `None` when the folder holds none (or an unreadable one,
+/// which only an interrupted writer could leave).
+pub fn finished_summary(dir: &Path) -> Option<RunSummary> {
+    read_summary(&dir.join(SUMMARY)).ok()
+}
+
+pub fn read_summary(path: &Path) -> Result<RunSummary, DataError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| DataError::Io { file: file.clone(), source })?;
+    serde_json::from_str(&text).map_err(|e| DataError::Json { file, message: e.to_string() })
+}
+
+pub fn read_episodes(path: &Path) -> Result<Vec<Episode>, DataError> {
+    let file = path.display().to_string();
+    let mut reader = csv::Reader::from_path(path).map_err(|e| csv_error(&file, &e))?;
+    let header = reader.headers().map_err(|e| csv_error(&file, &e))?;
+    if header.iter().ne(EPISODES_HEADER) {
+        return Err(DataError::Csv {
+            file,
+            line: 1,
+            message: format!("header is `{}`, expected `{}`", header.iter().collect::<Vec<_>>().join(","), EPISODES_HEADER.join(",")),
+        });
+    }
+    let mut out = Vec::new();
+    for record in reader.records() {
+        let record = record.map_err(|e| csv_error(&file, &e))?;
+        let line = record.position().map_or(0, csv::Position::line);
+        let field = |i: usize| -> Result<u64, DataError> {
+            record.get(i).and_then(|v| v.parse().ok()).ok_or_else(|| DataError::Csv {
+                file: file.clone(),
+                line,
+                message: format!("`{}` is not a cycle count", record.get(i).unwrap_or("")),
+            })
+        };
+        out.push(Episode { end_cycle: field(2)?, duration_cycles: field(3)? });
+    }
+    Ok(out)
+}
+
+pub fn load_run(dir: &Path) -> Result<RunData, DataError> {
+    let summary = read_summary(&dir.join(SUMMARY))?;
+    let episodes = read_episodes(&dir.join(EPISODES))?;
+    Ok(RunData { dir: dir.to_path_buf(), summary, episodes })
+}
+
+fn csv_error(file: &str, e: &csv::Error) -> DataError {
+    let line = e.position().map_or(0, csv::Position::line);
+    match e.kind() {
+        csv::ErrorKind::Io(io) => DataError::Io { file: file.into(), source: std::io::Error::new(io.kind(), io.to_string()) },
+        _ => DataError::Csv { file: file.into(), line, message: e.to_string() },
+    }
+}
+
+/// The `end_cycle` of the last complete line of a growing `episodes.csv`, read from its tail
+/// so the progress bar can follow a running run cheaply.
+pub fn last_end_cycle(path: &Path) -> Option<u64> {
+    use std::io::{Read, Seek, SeekFrom};
+    let mut f = std::fs::File::open(path).ok()?;
+    let len = f.metadata().ok()?.len();
+    let start = len.saturating_sub(512);
+    f.seek(SeekFrom::Start(start)).ok()?;
+    let mut tail = String::new();
+    f.take(512).read_to_string(&mut tail).ok()?;
+    let complete = &tail[..tail.rfind('\n')?];
+    let line = complete.rsplit('\n').next()?;
+    line.split(',').nth(2)?.parse().ok()
+}
+
+#[cfg(test)]
+pub mod fixtures {
+    //! Run folders written by hand, in the format `aarl run` writes.
+    use std::path::Path;
+
+    /// Writes `episodes.csv` and `summary.json` for a run of `cycles` cycles whose episodes
+    /// (end cycle, duration) are given.
+    pub fn write_run(dir: &Path, strategy: &str, takers: u32, seed: u64, cycles: u64, episodes: &[(u64, u64)]) {
+        std::fs::create_dir_all(dir).unwrap();
+        let mut csv = String::from("episode,start_cycle,end_cycle,duration_cycles,end_reason\n");
+        for (i, (end, dur)) in episodes.iter().enumerate() {
+            csv.push_str(&format!("{},{},{end},{dur},taken\n", i + 1, end - dur));
+        }
+        std::fs::write(dir.join(super::EPISODES), csv).unwrap();
+        let summary = serde_json::json!({
+            "takers": takers, "strategy": strategy, "transport": "in-process", "seed": seed,
+            "simulated_hours": cycles as f64 / 36000.0, "cycles": cycles, "episodes": episodes.len(),
+            "wall_seconds": 1.5, "mean_episode_seconds": 0.0, "final_mean_episode_seconds": 0.0,
+        });
+        std::fs::write(dir.join(super::SUMMARY), summary.to_string()).unwrap();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_what_a_run_writes() {
+        let dir = tempfile::tempdir().unwrap();
+        fixtures::write_run(dir.path(), "aarl", 2, 3, 1000, &[(50, 50), (120, 70)]);
+        let run = load_run(dir.path()).unwrap();
+        assert_eq!(run.summary.seed, 3);
+        assert_eq!(run.episodes, [Episode { end_cycle: 50, duration_cycles: 50 }, Episode { end_cycle: 120, duration_cycles: 70 }]);
+        assert_eq!(last_end_cycle(&dir.path().join(EPISODES)), Some(120));
+        assert!(finished_summary(dir.path()).is_some());
+    }
+
+    #[test]
+    fn a_partial_last_line_is_ignored_while_following_a_run() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join(EPISODES);
+        std::fs::write(&path, "episode,start_cycle,end_cycle,duration_cycles,end_reason\n1,0,40,40,taken\n2,40,9").unwrap();
+        assert_eq!(last_end_cycle(&path), Some(40));
+        std::fs::write(&path, "episode,start_cycle,end_cycle,duration_cycles,end_reason\n").unwrap();
+        assert_eq!(last_end_cycle(&path), None);
+    }
+
+    #[test]
+    fn bad_episode_files_name_the_line() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join(EPISODES);
+        std::fs::write(&path, "episode,start,end\n").unwrap();
+        assert!(read_episodes(&path).unwrap_err().to_string().ends_with(":1: header is `episode,start,end`, expected `episode,start_cycle,end_cycle,duration_cycles,end_reason`"));
+        std::fs::write(&path, "episode,start_cycle,end_cycle,duration_cycles,end_reason\n1,0,40,40,taken\n2,40,x,5,out\n").unwrap();
+        let err = read_episodes(&path).unwrap_err().to_string();
+        assert!(err.ends_with(":3: `x` is not a cycle count"), "{err}");
+    }
+
+    #[test]
+    fn an_unfinished_run_has_no_summary() {
+        let dir = tempfile::tempdir().unwrap();
+        assert!(finished_summary(dir.path()).is_none());
+        std::fs::write(dir.path().join(SUMMARY), "{\"takers\": 2").unwrap();
+        assert!(finished_summary(dir.path()).is_none());
+    }
+}

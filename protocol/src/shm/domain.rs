@@ -1,0 +1,129 @@
+use super::ShmError;
+use crate::service::domain_prefix;
+use iceoryx2::config::Config;
+use iceoryx2::node::{Node, NodeBuilder, node_name::NodeName};
+use iceoryx2::prelude::{FileName, Path as IoxPath, SemanticString, SignalHandlingMode};
+use std::path::{Path, PathBuf};
+
+/// Directory under which every run gets its own iceoryx2 root path.
+pub const ROOT_BASE: &str = "/tmp/aarl-iox2";
+/// Where iceoryx2 0.10 puts its shared-memory segments on Linux.
+const SHM_DIR: &str = "/dev/shm";
+
+/// The iceoryx2 configuration of one run. Every process of the run builds it from the run id
+/// alone, so they agree without exchanging anything; two runs never share a prefix (shared
+/// memory) or a root path (static configs, node files, sockets).
+#[derive(Debug, Clone)]
+pub struct Domain {
+    run_id: u64,
+    prefix: String,
+    root: PathBuf,
+    config: Config,
+}
+
+impl Domain {
+    pub fn new(run_id: u64) -> Result<Domain, ShmError> {
+        let prefix = domain_prefix(run_id);
+        let root = Path::new(ROOT_BASE).join(&prefix);
+        // `Config::default()`, not `global_config()`: a stray iceoryx2.toml in the working or
+        // home directory must not change a run.
+        let mut config = Config::default();
+        config.global.prefix = FileName::new(prefix.as_bytes()).map_err(|e| ShmError::Domain {
+            run_id,
+            detail: format!("prefix {prefix:?}: {e:?}"),
+        })?;
+        let root_text = format!("{}/", root.display());
+        let root_path = IoxPath::new(root_text.as_bytes()).map_err(|e| ShmError::Domain {
+            run_id,
+            detail: format!("root path {root_text:?}: {e:?}"),
+        })?;
+        config.global.set_root_path(&root_path);
+        Ok(Domain { run_id, prefix, root, config })
+    }
+
+    pub fn run_id(&self) -> u64 {
+        self.run_id
+    }
+
+    /// The iceoryx2 `global.prefix` (every shared-memory file of the run starts with it).
+    pub fn prefix(&self) -> &str {
+        &self.prefix
+    }
+
+    /// The run's iceoryx2 root path (static service configs, node files).
+    pub fn root_path(&self) -> &Path {
+        &self.root
+    }
+
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// A node in this domain. Signal handling is disabled: the binaries own signals, and every
+    /// wait in this crate is bounded instead.
+    pub fn node<S: iceoryx2::service::Service>(&self, name: &str) -> Result<Node<S>, ShmError> {
+        let node_name = NodeName::new(name).map_err(|e| ShmError::ipc("name node", name, e))?;
+        NodeBuilder::new()
+            .name(&node_name)
+            .config(&self.config)
+            .signal_handling_mode(SignalHandlingMode::Disabled)
+            .create::<S>()
+            .map_err(|e| ShmError::ipc("create node", name, e))
+    }
+
+    /// Removes every file of this domain; see [`remove_domain_resources`].
+    pub fn remove_resources(&self) -> std::io::Result<usize> {
+        remove_domain_resources(self.run_id)
+    }
+}
+
+/// Removes every shared-memory segment (`/dev/shm/<prefix>*`) and the root-path tree of a run.
+/// Call it only after every process of the run has exited (a live process would lose its
+/// resources under its feet). Returns the number of entries removed; a missing file is not an
+/// error, so it is safe to call twice.
+pub fn remove_domain_resources(run_id: u64) -> std::io::Result<usize> {
+    let prefix = domain_prefix(run_id);
+    let mut removed = 0;
+    match std::fs::read_dir(SHM_DIR) {
+        Ok(entries) => {
+            for entry in entries {
+                let entry = entry?;
+                if entry.file_name().to_string_lossy().starts_with(&prefix) {
+                    match std::fs::remove_file(entry.path()) {
+                        Ok(()) => removed += 1,
+                        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                        Err(e) => return Err(e),
+                    }
+                }
+            }
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => return Err(e),
+    }
+    let root = Path::new(ROOT_BASE).join(&prefix);
+    match std::fs::remove_dir_all(&root) {
+        Ok(()) => removed += 1,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => return Err(e),
+    }
+    Ok(removed)
+}
+
+/// Files of a domain still present (shared memory and root path), for tests and the
+/// launcher's leak check.
+pub fn domain_leftovers(run_id: u64) -> Vec<PathBuf> {
+    let prefix = domain_prefix(run_id);
+    let mut left = Vec::new();
+    if let Ok(entries) = std::fs::read_dir(SHM_DIR) {
+        for entry in entries.flatten() {
+            if entry.file_name().to_string_lossy().starts_with(&prefix) {
+                left.push(entry.path());
+            }
+        }
+    }
+    let root = Path::new(ROOT_BASE).join(&prefix);
+    if root.exists() {
+        left.push(root);
+    }
+    left
+}

@@ -1,0 +1,34 @@
+//! The iceoryx2 shared-memory transport of one run: the server's and the takers' ports and the
+//! lock-step exchange (observation → teammates' arguments → action) on top of them.
+//!
+//! Generic over the iceoryx2 service type: production uses `ipc::Service` (one process per
+//! participant), unit tests use `local::Service` with one thread per participant. Every wait is
+//! bounded by a caller-supplied deadline (signal handling is left to the binaries), and nothing
+//! allocates per message once the ports are open.
+
+mod domain;
+mod error;
+mod layout;
+mod pending;
+mod server;
+mod stats;
+mod taker;
+mod taker_set;
+mod wait;
+
+#[cfg(test)]
+mod tests;
+
+pub use domain::{Domain, ROOT_BASE, domain_leftovers, remove_domain_resources};
+pub use error::ShmError;
+pub use pending::PENDING_PER_SENDER;
+pub use server::ServerPorts;
+pub use stats::{
+    ExchangeStats, LatencySummary, MessageSummary, RejectReason, Rejections, StatsRecord,
+};
+pub use taker::{Received, TakerPorts};
+pub use taker_set::TakerSet;
+pub use wait::WaitStrategy;
+
+/// Re-exported so binaries can name the service types without depending on iceoryx2 directly.
+pub use iceoryx2::service::{Service, ipc, local};

@@ -1,0 +1,535 @@
+use super::layout::{self, Events, PubSub, ids};
+use super::pending::{Pending, Push};
+use super::server::check_takers;
+use super::{Domain, ExchangeStats, RejectReason, ShmError, TakerSet, WaitStrategy};
+use crate::{
+    ActionMsg, ArgumentBits, ArgumentMsg, ControlKind, ControlMsg, Header, MAX_TAKERS,
+    MessageError, Observation, SERVER_SENDER, service,
+};
+use iceoryx2::node::Node;
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::PortFactory;
+use iceoryx2::service::Service;
+use std::time::Instant;
+
+/// What [`TakerPorts::receive_observation`] delivered.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Received {
+    /// A valid observation is in the caller's buffer.
+    Observation,
+    /// The server ended the run (every observation sent before was delivered first).
+    Stop,
+}
+
+/// One taker's end of a run: its observation and stop subscribers, its argument publisher and
+/// its teammates' argument subscribers (one per sender), its action and hello publishers, and
+/// the event ports that make them blocking.
+///
+/// Ports are declared before the node so they are dropped first.
+#[derive(Debug)]
+pub struct TakerPorts<S: Service> {
+    run_id: u64,
+    me: usize,
+    takers: usize,
+    wait: WaitStrategy,
+    stats: ExchangeStats,
+    stop_seen: bool,
+    last_cycle: Option<u64>,
+    /// Cycle and time of the last argument publication (start of the exchange latency).
+    arguments_sent: Option<(u64, Instant)>,
+    pending: [Pending; MAX_TAKERS],
+    observations: Subscriber<S, Observation, ()>,
+    control_down: Subscriber<S, ControlMsg, ()>,
+    arguments_out: Publisher<S, ArgumentMsg, ()>,
+    /// Indexed by sender; `None` at `me`.
+    arguments_in: Vec<Option<Subscriber<S, ArgumentMsg, ()>>>,
+    actions: Publisher<S, ActionMsg, ()>,
+    hello: HelloPort<S>,
+    wake: Listener<S>,
+    wake_server: Notifier<S>,
+    wake_teammates: Vec<Notifier<S>>,
+    _services: Vec<Events<S>>,
+    _node: Node<S>,
+}
+
+impl<S: Service> TakerPorts<S> {
+    /// Opens (or creates, if the server is not up yet) the run's services and taker `me`'s
+    /// ports, then says hello as soon as the server listens (now, or during the first
+    /// [`TakerPorts::receive_observation`]).
+    pub fn open(
+        domain: &Domain,
+        me: usize,
+        takers: usize,
+        wait: WaitStrategy,
+    ) -> Result<TakerPorts<S>, ShmError> {
+        check_takers(takers)?;
+        if me >= takers {
+            return Err(ShmError::TakerIndex { me, takers });
+        }
+        let node = domain.node::<S>(&format!("aarl-taker-{me}"))?;
+        let obs_service = layout::observations(&node, me, takers)?;
+        let observations = obs_service
+            .subscriber_builder()
+            .buffer_size(layout::OBSERVATION_BUFFER)
+            .create()
+            .map_err(|e| ShmError::ipc("create subscriber", &service::observation(me), e))?;
+        let down_service = layout::control_down(&node, takers)?;
+        let control_down = down_service
+            .subscriber_builder()
+            .buffer_size(layout::CONTROL_BUFFER)
+            .create()
+            .map_err(|e| ShmError::ipc("create subscriber", service::CONTROL_DOWN, e))?;
+        let mut arguments_out = None;
+        let mut arguments_in = Vec::with_capacity(takers);
+        for j in 0..takers {
+            let svc = layout::arguments(&node, j, takers)?;
+            if j == me {
+                arguments_out = Some(
+                    svc.publisher_builder()
+                        .create()
+                        .map_err(|e| ShmError::ipc("create publisher", &service::arguments(j), e))?,
+                );
+                arguments_in.push(None);
+            } else {
+                arguments_in.push(Some(
+                    svc.subscriber_builder()
+                        .buffer_size(layout::ARGUMENT_BUFFER)
+                        .create()
+                        .map_err(|e| {
+                            ShmError::ipc("create subscriber", &service::arguments(j), e)
+                        })?,
+                ));
+            }
+        }
+        let arguments_out = arguments_out.expect("me < takers");
+        let action_service = layout::actions(&node, takers)?;
+        let actions = action_service
+            .publisher_builder()
+            .create()
+            .map_err(|e| ShmError::ipc("create publisher", service::ACTIONS, e))?;
+        let control_up_service = layout::control_up(&node, takers)?;
+        let control_up = control_up_service
+            .publisher_builder()
+            .create()
+            .map_err(|e| ShmError::ipc("create publisher", service::CONTROL_UP, e))?;
+        let mut events = Vec::with_capacity(takers + 1);
+        let mut wake = None;
+        let mut wake_teammates = Vec::with_capacity(takers.saturating_sub(1));
+        for j in 0..takers {
+            let svc = layout::taker_wake(&node, j, takers)?;
+            if j == me {
+                wake = Some(
+                    svc.listener_builder()
+                        .create()
+                        .map_err(|e| ShmError::ipc("create listener", &service::taker_wake(j), e))?,
+                );
+            } else {
+                wake_teammates.push(
+                    svc.notifier_builder()
+                        .create()
+                        .map_err(|e| ShmError::ipc("create notifier", &service::taker_wake(j), e))?,
+                );
+            }
+            events.push(svc);
+        }
+        let wake = wake.expect("me < takers");
+        let server_wake = layout::server_wake(&node, takers)?;
+        let wake_server = server_wake
+            .notifier_builder()
+            .create()
+            .map_err(|e| ShmError::ipc("create notifier", service::SERVER_WAKE, e))?;
+        events.push(server_wake);
+        let mut ports = TakerPorts {
+            run_id: domain.run_id(),
+            me,
+            takers,
+            wait,
+            stats: ExchangeStats::default(),
+            stop_seen: false,
+            last_cycle: None,
+            arguments_sent: None,
+            pending: [Pending::default(); MAX_TAKERS],
+            observations,
+            control_down,
+            arguments_out,
+            arguments_in,
+            actions,
+            hello: HelloPort { sent: false, service: control_up_service, publisher: control_up },
+            wake,
+            wake_server,
+            wake_teammates,
+            _services: events,
+            _node: node,
+        };
+        ports.hello.try_send(&ports.wake_server, ports.run_id, ports.me, ports.takers)?;
+        Ok(ports)
+    }
+}
+
+/// The hello publisher and the service whose dynamic config says whether the server listens.
+#[derive(Debug)]
+struct HelloPort<S: Service> {
+    sent: bool,
+    service: PubSub<S, ControlMsg>,
+    publisher: Publisher<S, ControlMsg, ()>,
+}
+
+impl<S: Service> HelloPort<S> {
+    /// Sends the hello once the server's subscriber exists (a sample sent before would reach
+    /// no one: history only travels when the publisher next updates its connections).
+    fn try_send(
+        &mut self,
+        notifier: &Notifier<S>,
+        run_id: u64,
+        me: usize,
+        takers: usize,
+    ) -> Result<(), ShmError> {
+        if self.sent || self.service.dynamic_config().number_of_subscribers() == 0 {
+            return Ok(());
+        }
+        let header = Header::new(me as u32, run_id, 0, 0);
+        self.publisher
+            .send_copy(ControlMsg::new(header, ControlKind::Hello, takers as u32))
+            .map_err(|e| ShmError::ipc("send on", service::CONTROL_UP, e))?;
+        notifier
+            .notify_with_custom_event_id(ids::HELLO)
+            .map_err(|e| ShmError::ipc("notify", service::SERVER_WAKE, e))?;
+        self.sent = true;
+        Ok(())
+    }
+}
+
+impl<S: Service> TakerPorts<S> {
+    pub fn me(&self) -> usize {
+        self.me
+    }
+
+    pub fn takers(&self) -> usize {
+        self.takers
+    }
+
+    pub fn run_id(&self) -> u64 {
+        self.run_id
+    }
+
+    pub fn stats(&self) -> &ExchangeStats {
+        &self.stats
+    }
+
+    /// Whether the hello went out (it waits for the server's subscriber).
+    pub fn hello_sent(&self) -> bool {
+        self.hello.sent
+    }
+
+    /// Waits for the next valid observation (copied into `out`) or the server's stop, until
+    /// `deadline`. Observations for another run, version, taker or N, from a non-server
+    /// sender, or for a cycle not after the last one are rejected and counted.
+    pub fn receive_observation(
+        &mut self,
+        deadline: Instant,
+        out: &mut Observation,
+    ) -> Result<Received, ShmError> {
+        let start = Instant::now();
+        let wait = self.wait;
+        let mut received = None;
+        let ready = wait.wait_until(&self.wake, deadline, || {
+            self.hello.try_send(&self.wake_server, self.run_id, self.me, self.takers)?;
+            let ctx = ObsContext { run_id: self.run_id, me: self.me, takers: self.takers };
+            if next_observation(&self.observations, ctx, &mut self.last_cycle, out, &mut self.stats)?
+            {
+                received = Some(Received::Observation);
+                return Ok(true);
+            }
+            if !self.stop_seen {
+                self.stop_seen = drain_stop(&self.control_down, self.run_id, &mut self.stats)?;
+                // The stop was sent after the last observation: look once more, so an
+                // observation that arrived between the two checks is not overtaken.
+                if self.stop_seen
+                    && next_observation(
+                        &self.observations,
+                        ctx,
+                        &mut self.last_cycle,
+                        out,
+                        &mut self.stats,
+                    )?
+                {
+                    received = Some(Received::Observation);
+                    return Ok(true);
+                }
+            }
+            if self.stop_seen {
+                received = Some(Received::Stop);
+            }
+            Ok(self.stop_seen)
+        })?;
+        match received {
+            Some(r) if ready => {
+                if r == Received::Observation {
+                    self.stats.observations_received += 1;
+                }
+                Ok(r)
+            }
+            _ => {
+                self.stats.missed_deadlines += 1;
+                Err(ShmError::NoObservation { waited: start.elapsed() })
+            }
+        }
+    }
+
+    /// Publishes this taker's argument message as given (the caller stamps the header) and
+    /// wakes the teammates; starts the exchange-latency clock for its cycle.
+    pub fn publish_arguments(&mut self, msg: &ArgumentMsg) -> Result<(), ShmError> {
+        self.arguments_sent = Some((msg.header.cycle, Instant::now()));
+        self.arguments_out
+            .send_copy(*msg)
+            .map_err(|e| ShmError::ipc("send on", &service::arguments(self.me), e))?;
+        for n in &self.wake_teammates {
+            n.notify_with_custom_event_id(ids::ARGUMENTS)
+                .map_err(|e| ShmError::ipc("notify", "teammate wake", e))?;
+        }
+        self.stats.argument_messages_sent += 1;
+        Ok(())
+    }
+
+    /// Waits until every teammate's valid argument message for `cycle` is in `out[sender]`
+    /// (this taker's own entry is left alone). `validate(sender, bits)` says whether the bits
+    /// name only arguments that sender can have; a message it refuses is rejected.
+    ///
+    /// Messages for an earlier cycle are dropped as stale; messages for a later cycle are kept
+    /// (a teammate may already be one decision ahead) and used by the call for that cycle. A
+    /// teammate whose next message is for a later cycle skipped this one, so the call ends
+    /// early instead of waiting for a message that cannot come. Errors name the teammates
+    /// whose message is missing (at the deadline, or skipped) or was rejected.
+    pub fn collect_arguments(
+        &mut self,
+        cycle: u64,
+        deadline: Instant,
+        out: &mut [ArgumentBits; MAX_TAKERS],
+        mut validate: impl FnMut(u32, &ArgumentBits) -> bool,
+    ) -> Result<(), ShmError> {
+        let start = Instant::now();
+        let need = TakerSet::teammates(self.takers, self.me);
+        let mut done = Done::default();
+        for j in need.iter() {
+            let (found, stale) = self.pending[j].take(cycle);
+            for _ in 0..stale {
+                self.stats.rejected.count(RejectReason::Stale);
+            }
+            if let Some(bits) = found {
+                accept(j, bits, &mut validate, out, &mut done, &mut self.stats);
+            } else if self.pending[j].len() > 0 {
+                // Only messages read past to reach an earlier cycle are kept, so j is beyond
+                // this one.
+                done.skipped = done.skipped.with(j);
+            }
+        }
+        let wait = self.wait;
+        let run_id = self.run_id;
+        let ready = wait.wait_until(&self.wake, deadline, || {
+            for j in need.minus(done.settled()).iter() {
+                let Some(sub) = &self.arguments_in[j] else { continue };
+                drain_arguments(
+                    sub,
+                    (run_id, j, cycle),
+                    &mut self.pending[j],
+                    &mut validate,
+                    out,
+                    &mut done,
+                    &mut self.stats,
+                )?;
+            }
+            Ok(done.settled() == need)
+        })?;
+        if done.got == need {
+            let t0 = match self.arguments_sent {
+                Some((c, t)) if c == cycle => t,
+                _ => start,
+            };
+            self.stats.record_exchange(t0.elapsed());
+            return Ok(());
+        }
+        let missing = need.minus(done.got).minus(done.rejected);
+        if missing.is_empty() {
+            return Err(ShmError::Rejected { what: "arguments", cycle, rejected: done.rejected });
+        }
+        if !ready {
+            self.stats.missed_deadlines += 1;
+        }
+        Err(ShmError::Missing { what: "arguments", cycle, missing, waited: start.elapsed() })
+    }
+
+    /// Publishes this taker's action as given (the caller stamps the header) and wakes the
+    /// server.
+    pub fn publish_action(&mut self, msg: &ActionMsg) -> Result<(), ShmError> {
+        self.actions
+            .send_copy(*msg)
+            .map_err(|e| ShmError::ipc("send on", service::ACTIONS, e))?;
+        self.wake_server
+            .notify_with_custom_event_id(ids::ACTION)
+            .map_err(|e| ShmError::ipc("notify", service::SERVER_WAKE, e))?;
+        self.stats.actions_sent += 1;
+        Ok(())
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+struct ObsContext {
+    run_id: u64,
+    me: usize,
+    takers: usize,
+}
+
+/// Takes the next valid observation off the queue (later ones stay queued).
+fn next_observation<S: Service>(
+    sub: &Subscriber<S, Observation, ()>,
+    ctx: ObsContext,
+    last_cycle: &mut Option<u64>,
+    out: &mut Observation,
+    stats: &mut ExchangeStats,
+) -> Result<bool, ShmError> {
+    while let Some(sample) = sub
+        .receive()
+        .map_err(|e| ShmError::ipc("receive on", &service::observation(ctx.me), e))?
+    {
+        match check_observation(&sample, ctx, *last_cycle) {
+            Ok(()) => {
+                let cycle = sample.header.cycle;
+                if let Some(last) = *last_cycle {
+                    stats.observation_gaps += cycle - last - 1;
+                }
+                *last_cycle = Some(cycle);
+                *out = *sample;
+                return Ok(true);
+            }
+            Err(e) => stats.reject(&e),
+        }
+    }
+    Ok(false)
+}
+
+fn check_observation(
+    obs: &Observation,
+    ctx: ObsContext,
+    last_cycle: Option<u64>,
+) -> Result<(), MessageError> {
+    obs.check(ctx.run_id, ctx.takers)?;
+    if obs.observer as usize != ctx.me {
+        return Err(MessageError::Observer { got: obs.observer, expected: ctx.me as u32 });
+    }
+    if let Some(last) = last_cycle
+        && obs.header.cycle <= last
+    {
+        return Err(MessageError::Stale { got: obs.header.cycle, expected: last + 1 });
+    }
+    Ok(())
+}
+
+/// Drains the stop channel; true once a valid stop arrived.
+fn drain_stop<S: Service>(
+    sub: &Subscriber<S, ControlMsg, ()>,
+    run_id: u64,
+    stats: &mut ExchangeStats,
+) -> Result<bool, ShmError> {
+    let mut stop = false;
+    while let Some(sample) =
+        sub.receive().map_err(|e| ShmError::ipc("receive on", service::CONTROL_DOWN, e))?
+    {
+        stats.control_messages_received += 1;
+        let check = sample.header.check_origin(run_id).and_then(|()| {
+            if sample.header.sender != SERVER_SENDER {
+                Err(MessageError::Sender { got: sample.header.sender })
+            } else if sample.kind() != Some(ControlKind::Stop) {
+                Err(MessageError::ControlKind { got: sample.kind })
+            } else {
+                Ok(())
+            }
+        });
+        match check {
+            Ok(()) => stop = true,
+            Err(e) => stats.reject(&e),
+        }
+    }
+    Ok(stop)
+}
+
+/// Which teammates are settled for the cycle being collected.
+#[derive(Debug, Clone, Copy, Default)]
+struct Done {
+    got: TakerSet,
+    rejected: TakerSet,
+    /// Already past this cycle (their next message is for a later one).
+    skipped: TakerSet,
+}
+
+impl Done {
+    fn settled(&self) -> TakerSet {
+        self.got.union(self.rejected).union(self.skipped)
+    }
+}
+
+fn accept(
+    sender: usize,
+    bits: ArgumentBits,
+    validate: &mut impl FnMut(u32, &ArgumentBits) -> bool,
+    out: &mut [ArgumentBits; MAX_TAKERS],
+    done: &mut Done,
+    stats: &mut ExchangeStats,
+) {
+    if validate(sender as u32, &bits) {
+        out[sender] = bits;
+        done.got = done.got.with(sender);
+        stats.argument_messages_received += 1;
+    } else {
+        stats.reject(&MessageError::ArgumentIndex { index: sender });
+        done.rejected = done.rejected.with(sender);
+    }
+}
+
+/// Reads sender `j`'s queue up to its message for `cycle`; later messages stay queued, or go
+/// to `pending` if they had to be read to get past them.
+fn drain_arguments<S: Service>(
+    sub: &Subscriber<S, ArgumentMsg, ()>,
+    (run_id, j, cycle): (u64, usize, u64),
+    pending: &mut Pending,
+    validate: &mut impl FnMut(u32, &ArgumentBits) -> bool,
+    out: &mut [ArgumentBits; MAX_TAKERS],
+    done: &mut Done,
+    stats: &mut ExchangeStats,
+) -> Result<(), ShmError> {
+    while let Some(sample) =
+        sub.receive().map_err(|e| ShmError::ipc("receive on", &service::arguments(j), e))?
+    {
+        let msg = *sample;
+        drop(sample);
+        if let Err(e) = msg.header.check_origin(run_id) {
+            stats.reject(&e);
+            continue;
+        }
+        if msg.header.sender as usize != j {
+            stats.reject(&MessageError::Sender { got: msg.header.sender });
+            continue;
+        }
+        let c = msg.header.cycle;
+        if c < cycle {
+            stats.reject(&MessageError::Stale { got: c, expected: cycle });
+            continue;
+        }
+        if c > cycle {
+            match pending.push(c, msg.bits) {
+                Push::Stored => {}
+                Push::Duplicate => {
+                    stats.reject(&MessageError::Duplicate { sender: msg.header.sender, cycle: c })
+                }
+                Push::DroppedOldest => stats.rejected.count(RejectReason::Overflow),
+            }
+            done.skipped = done.skipped.with(j);
+            return Ok(());
+        }
+        accept(j, msg.bits, validate, out, done, stats);
+        return Ok(());
+    }
+    Ok(())
+}

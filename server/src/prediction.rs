@@ -1,0 +1,215 @@
+//! Predictions computed once per cycle from the start-of-cycle state and shared by every
+//! player's decision (spec §7.8): the noise-free ball trajectory, each player's interception
+//! cycles, the fastest keeper, distance orders, and the get-open grid scores.
+
+use crate::commands::turn_effect;
+use crate::geom::{V2, dir, in_cone, norm_angle, polar, v2};
+use crate::params::Params;
+use crate::physics::{Ball, Player};
+use aarl_protocol::{MAX_KEEPERS, MAX_TAKERS};
+use serde::{Deserialize, Serialize};
+
+/// Cycles the interception predictor looks ahead (`player_when_to_intercept`).
+pub const HORIZON: usize = 30;
+/// Interception cycles of a player who cannot reach the ball within [`HORIZON`].
+pub const UNREACHABLE: u32 = u32::MAX;
+/// Angle above which a moving player turns first (`player_when_to_turn`, 7°).
+pub const WHEN_TO_TURN_DEG: f64 = 7.0;
+/// Half width per metre of a pass cone (keepaway `getNrInSetInCone(…, 0.3, …)`).
+pub const CONE_WIDTH: f64 = 0.3;
+/// Points of the get-open grid (5 × 5).
+pub const GRID: usize = 25;
+
+/// Everything a decision may ask about the shared future; rebuilt every cycle, no allocation.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Predictions {
+    /// Ball position and velocity after `i` cycles without noise, `i = 0..=HORIZON`.
+    pub ball_pos: [V2; HORIZON + 1],
+    pub ball_vel: [V2; HORIZON + 1],
+    pub keeper_cycles: [u32; MAX_KEEPERS],
+    pub taker_cycles: [u32; MAX_TAKERS],
+    /// Keeper with the fewest interception cycles (ties: lowest id).
+    pub fastest_keeper: usize,
+    /// Keeper ids by distance to the ball (ties: lowest id).
+    pub keepers_by_ball: [usize; MAX_KEEPERS],
+    /// Taker ids by distance to the ball (ties: lowest id).
+    pub takers_by_ball: [usize; MAX_TAKERS],
+    /// The get-open grid of the region (keepaway `leastCongestedPointForPassInRectangle`).
+    pub grid: [V2; GRID],
+    /// Whether no taker lies in the pass cone from where the fastest keeper will get the
+    /// ball to the grid point.
+    pub grid_open: [bool; GRID],
+    /// Σ over all players of 1/distance to the grid point (a keeper subtracts its own term).
+    pub grid_congestion: [f64; GRID],
+}
+
+impl Default for Predictions {
+    fn default() -> Self {
+        Predictions {
+            ball_pos: [V2::zeros(); HORIZON + 1],
+            ball_vel: [V2::zeros(); HORIZON + 1],
+            keeper_cycles: [UNREACHABLE; MAX_KEEPERS],
+            taker_cycles: [UNREACHABLE; MAX_TAKERS],
+            fastest_keeper: 0,
+            keepers_by_ball: [0; MAX_KEEPERS],
+            takers_by_ball: [0; MAX_TAKERS],
+            grid: [V2::zeros(); GRID],
+            grid_open: [false; GRID],
+            grid_congestion: [0.0; GRID],
+        }
+    }
+}
+
+/// Position after `cycles` cycles without any acceleration.
+#[inline]
+pub fn drift(p: &Params, pos: V2, vel: V2, cycles: u32) -> V2 {
+    let d = p.player_decay;
+    let sum = if cycles == 0 { 0.0 } else { (1.0 - d.powi(cycles as i32)) / (1.0 - d) };
+    pos + vel * sum
+}
+
+/// Where a player stops if it issues no more commands.
+#[inline]
+pub fn final_position(p: &Params, me: &Player) -> V2 {
+    me.pos + me.vel / (1.0 - p.player_decay)
+}
+
+/// Sorts `ids` (length `n`) by `key`, ties kept in id order (stable insertion sort).
+pub fn sort_by_key(ids: &mut [usize], key: impl Fn(usize) -> f64) {
+    for (i, id) in ids.iter_mut().enumerate() {
+        *id = i;
+    }
+    for i in 1..ids.len() {
+        let mut j = i;
+        while j > 0 && key(ids[j]) < key(ids[j - 1]) {
+            ids.swap(j, j - 1);
+            j -= 1;
+        }
+    }
+}
+
+/// Earliest cycle `i ≤ HORIZON` at which `me` can have the predicted ball within kickable
+/// range, modelling up to five turns (one cycle each, at the turn capacity of the current
+/// speed) followed by full-power dashes, as keepaway's `getInterceptionPointBall` does.
+pub fn interception_cycles(p: &Params, me: &Player, ball_pos: &[V2; HORIZON + 1]) -> u32 {
+    let ka = p.kickable_area();
+    if (ball_pos[0] - me.pos).norm() < ka {
+        return 0;
+    }
+    let when_to_turn = WHEN_TO_TURN_DEG.to_radians();
+    let roll = final_position(p, me);
+    let dash = polar(p.max_power * p.dash_power_rate * p.effort, 0.0).x;
+    for (i, &b) in ball_pos.iter().enumerate().skip(1) {
+        // Each cycle moves a player at most `player_speed_max`: skip hopeless cycles cheaply.
+        if (b - me.pos).norm() - ka > i as f64 * p.player_speed_max {
+            continue;
+        }
+        let (mut pos, mut vel, mut body) = (me.pos, me.vel, me.body);
+        let to = dir(b - roll);
+        let mut ang = norm_angle(to - body);
+        let mut turns = 0;
+        while ang.abs() > when_to_turn && turns < 5.min(i) {
+            turns += 1;
+            let speed = vel.norm();
+            let moment = ang.to_degrees() * (1.0 + p.inertia_moment * speed);
+            body = norm_angle(body + turn_effect(p, moment, speed));
+            pos += vel;
+            vel *= p.player_decay;
+            ang = norm_angle(to - body);
+        }
+        let push = polar(dash, body);
+        for _ in turns..i {
+            vel += push;
+            let s = vel.norm();
+            if s > p.player_speed_max {
+                vel *= p.player_speed_max / s;
+            }
+            pos += vel;
+            vel *= p.player_decay;
+        }
+        if (pos - b).norm() < ka || (pos - roll).norm() > (b - roll).norm() - ka {
+            return i as u32;
+        }
+    }
+    UNREACHABLE
+}
+
+impl Predictions {
+    /// Ball position after `cycles` (the final predicted position beyond the horizon).
+    #[inline]
+    pub fn ball_at(&self, cycles: u32) -> V2 {
+        self.ball_pos[(cycles as usize).min(HORIZON)]
+    }
+
+    /// Rebuilds all predictions for this cycle.
+    pub fn update(&mut self, p: &Params, field: f64, ball: &Ball, keepers: &[Player], takers: &[Player]) {
+        self.ball_pos[0] = ball.pos;
+        self.ball_vel[0] = ball.vel;
+        for i in 1..=HORIZON {
+            self.ball_pos[i] = self.ball_pos[i - 1] + self.ball_vel[i - 1];
+            self.ball_vel[i] = self.ball_vel[i - 1] * p.ball_decay;
+        }
+        let mut fastest = 0;
+        for (k, pl) in keepers.iter().enumerate() {
+            self.keeper_cycles[k] = interception_cycles(p, pl, &self.ball_pos);
+            if self.keeper_cycles[k] < self.keeper_cycles[fastest] {
+                fastest = k;
+            }
+        }
+        self.fastest_keeper = fastest;
+        for (t, pl) in takers.iter().enumerate() {
+            self.taker_cycles[t] = interception_cycles(p, pl, &self.ball_pos);
+        }
+        let b = ball.pos;
+        sort_by_key(&mut self.keepers_by_ball[..keepers.len()], |k| (keepers[k].pos - b).norm_squared());
+        sort_by_key(&mut self.takers_by_ball[..takers.len()], |t| (takers[t].pos - b).norm_squared());
+
+        // Get-open grid: 5 × 5 points inside the region shrunk by 15 % on each side.
+        let pass_from = self.ball_at(self.keeper_cycles[fastest]);
+        let start = -0.5 * field + 0.15 * field;
+        let mesh = field * 0.7 / 4.0;
+        for i in 0..5 {
+            for j in 0..5 {
+                let g = i * 5 + j;
+                let point = v2(start + i as f64 * mesh, start + j as f64 * mesh);
+                self.grid[g] = point;
+                self.grid_open[g] = !takers.iter().any(|t| in_cone(CONE_WIDTH, pass_from, point, t.pos));
+                let mut congestion = 0.0;
+                for pl in keepers.iter().chain(takers) {
+                    let d = (pl.pos - point).norm();
+                    if d > 0.0 {
+                        congestion += 1.0 / d;
+                    }
+                }
+                self.grid_congestion[g] = congestion;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_stationary_ball_ahead_is_reached_by_dashing() {
+        let p = Params::v15().noiseless();
+        let me = Player::default();
+        let mut ball_pos = [v2(5.0, 0.0); HORIZON + 1];
+        ball_pos[0] = v2(5.0, 0.0);
+        // Dash displacements 0.6, 0.84, 0.936, 0.974, ... → 4.31 m after 5 cycles.
+        assert_eq!(interception_cycles(&p, &me, &ball_pos), 5);
+        let behind = Player { body: std::f64::consts::PI, ..Player::default() };
+        assert_eq!(interception_cycles(&p, &behind, &ball_pos), 6, "one turn first");
+        let far = [v2(100.0, 0.0); HORIZON + 1];
+        assert_eq!(interception_cycles(&p, &me, &far), UNREACHABLE);
+    }
+
+    #[test]
+    fn sorting_keeps_ties_in_id_order() {
+        let key = [3.0, 1.0, 3.0, 0.5];
+        let mut ids = [0; 4];
+        sort_by_key(&mut ids, |i| key[i]);
+        assert_eq!(ids, [3, 1, 0, 2]);
+    }
+}
