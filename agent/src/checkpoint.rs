@@ -170,6 +170,10 @@ mod tests {
         s
     }
 
+    pub(super) fn drive_pub(l: &mut Learner, from: usize, to: usize) {
+        drive(l, from, to)
+    }
+
     fn drive(l: &mut Learner, from: usize, to: usize) {
         for i in from..to {
             let phi = [(i % 3) as f64, 2.0, 0.0];
@@ -222,5 +226,19 @@ mod tests {
         }
         let missing = Path::new("/nonexistent/dir/x.ckpt");
         assert!(load_file(missing).unwrap_err().to_string().contains("/nonexistent/dir/x.ckpt"));
+    }
+}
+#[cfg(test)]
+mod tmp_ref {
+    use super::*;
+    #[test]
+    fn tmp_print_reference() {
+        for bits in [12u32, 16] {
+            let config = LearnerConfig { epsilon: 0.2, table_bits: bits, lambda: 0.7, ..LearnerConfig::default() };
+            let mut l = Learner::takeaway(&config, 2, 42).unwrap();
+            tests::drive_pub(&mut l, 0, 3000);
+            let h = l.weights().iter().fold(0xcbf29ce484222325u64, |h, w| (h ^ w.to_bits()).wrapping_mul(0x100000001b3));
+            eprintln!("REF bits {bits} {h:016x} traces {}", l.live_traces());
+        }
     }
 }

@@ -159,3 +159,38 @@ impl Engine {
         &self.decision
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_are_checked_against_the_senders_block() {
+        let engine = Engine::new(&ArgumentSet::builtin(), 2).unwrap();
+        // 9 candidates per taker: T1 owns 0..9, T2 9..18.
+        let mut bits = bitset::EMPTY;
+        bitset::insert(&mut bits, 3);
+        assert_eq!(engine.check_bits(0, &bits), Ok(()));
+        assert_eq!(engine.check_bits(1, &bits), Err(EngineError::OutsideBlock { sender: 1, index: 3 }));
+        bitset::insert(&mut bits, 18);
+        assert_eq!(engine.check_bits(0, &bits), Err(EngineError::OutsideBlock { sender: 0, index: 18 }));
+        assert_eq!(engine.check_bits(2, &bits), Err(EngineError::UnknownSender { sender: 2, takers: 2 }));
+        assert!(matches!(Engine::new(&ArgumentSet::builtin(), 0), Err(EngineError::Takers { got: 0 })));
+        assert!(matches!(Engine::new(&ArgumentSet::builtin(), 9), Err(EngineError::Takers { got: 9 })));
+    }
+
+    #[test]
+    fn bits_outside_the_candidate_set_are_ignored() {
+        let mut engine = Engine::new(&ArgumentSet::builtin(), 2).unwrap();
+        let mut tk = bitset::EMPTY;
+        bitset::insert(&mut tk, 0);
+        let digest = engine.decide(&tk).digest();
+        assert_eq!(engine.decision().recommended(0), Some(TakerAction::TackleBall));
+        assert_eq!(engine.decision().recommended(1), None);
+        assert_eq!(engine.decision().potential(0, TakerAction::TackleBall), 2.0);
+        let mut noisy = tk;
+        bitset::insert(&mut noisy, 300);
+        assert_eq!(engine.decide(&noisy).digest(), digest);
+        assert_eq!(engine.decide(&bitset::EMPTY).recommended(0), None);
+    }
+}

@@ -125,9 +125,22 @@ impl Explanation {
         })
     }
 
+    /// One top-level field per line, each value compact: readable, and still one JSON value.
     pub fn to_json(&self) -> String {
-        // Serialising plain strings, numbers and maps cannot fail.
-        serde_json::to_string_pretty(self).unwrap_or_default()
+        use serde_json::to_string as compact;
+        let fields = [
+            ("keeper_order", compact(&self.keeper_order)),
+            ("applicable", compact(&self.applicable)),
+            ("attacks", compact(&self.attacks)),
+            ("defeats", compact(&self.defeats)),
+            ("grounded", compact(&self.grounded)),
+            ("recommended", compact(&self.recommended)),
+            ("potential", compact(&self.potential)),
+        ];
+        // Serialising strings, numbers and maps of them cannot fail.
+        let body: Vec<String> =
+            fields.into_iter().map(|(k, v)| format!("  \"{k}\": {}", v.unwrap_or_default())).collect();
+        format!("{{\n{}\n}}", body.join(",\n"))
     }
 
     /// AF⁻ as Graphviz DOT: one cluster per taker, grounded arguments filled, a mutual defeat

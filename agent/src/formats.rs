@@ -329,6 +329,17 @@ fn apx_statements(bytes: &[u8]) -> Result<Vec<Statement<'_>>, ParseError> {
             *i += 1;
         }
     };
+    // The line of what is at `i`, or of the last thing before it at a line end or the end
+    // of the file, where the statement that went wrong is.
+    let at = |i: usize| {
+        let mut j = i.min(bytes.len());
+        if j == bytes.len() || bytes[j].is_ascii_whitespace() {
+            while j > 0 && bytes[j - 1].is_ascii_whitespace() {
+                j -= 1;
+            }
+        }
+        bytes[..j].iter().filter(|&&b| b == b'\n').count() + 1
+    };
     let word = |i: &mut usize| {
         let start = *i;
         while *i < bytes.len() && !bytes[*i].is_ascii_whitespace() && !b"(),.%".contains(&bytes[*i]) {
@@ -344,11 +355,11 @@ fn apx_statements(bytes: &[u8]) -> Result<Vec<Statement<'_>>, ParseError> {
         let start_line = line;
         let predicate = word(&mut i);
         if predicate.is_empty() {
-            return err(line, format!("expected a statement such as arg(a). or att(a,b)., found {:?}", bytes[i] as char));
+            return err(at(i), format!("expected a statement such as arg(a). or att(a,b)., found {:?}", bytes[i] as char));
         }
         skip(&mut i, &mut line);
         if bytes.get(i) != Some(&b'(') {
-            return err(line, format!("expected ( after {}", shown(predicate)));
+            return err(at(i), format!("expected ( after {}", shown(predicate)));
         }
         i += 1;
         let mut terms = Vec::new();
@@ -356,7 +367,7 @@ fn apx_statements(bytes: &[u8]) -> Result<Vec<Statement<'_>>, ParseError> {
             skip(&mut i, &mut line);
             let t = word(&mut i);
             if t.is_empty() {
-                return err(line, format!("expected a name in {}(...)", shown(predicate)));
+                return err(at(i), format!("expected a name in {}(...)", shown(predicate)));
             }
             terms.push(t);
             skip(&mut i, &mut line);
@@ -366,12 +377,12 @@ fn apx_statements(bytes: &[u8]) -> Result<Vec<Statement<'_>>, ParseError> {
                     i += 1;
                     break;
                 }
-                _ => return err(line, format!("expected , or ) in {}(...)", shown(predicate))),
+                _ => return err(at(i), format!("expected , or ) in {}(...)", shown(predicate))),
             }
         }
         skip(&mut i, &mut line);
         if bytes.get(i) != Some(&b'.') {
-            return err(line, format!("expected . after {}(...)", shown(predicate)));
+            return err(at(i), format!("expected . after {}(...)", shown(predicate)));
         }
         i += 1;
         out.push(Statement { line: start_line, predicate, terms });

@@ -145,7 +145,7 @@ pub(crate) struct Episode {
 }
 
 /// An independent SARSA(λ) learner with its own seeded generator; see the module docs.
-#[derive(Clone, PartialEq)]
+#[derive(Clone)]
 pub struct Learner {
     pub(crate) config: LearnerConfig,
     pub(crate) kinds: Vec<VarKind>,
@@ -161,6 +161,23 @@ pub struct Learner {
     next_tiles: Vec<u32>,
     /// Scratch: Q(s_{t+1}, ·).
     q: [f64; MAX_ACTIONS],
+}
+
+/// Equal learners behave identically from here on: everything but the scratch buffers,
+/// which are overwritten before they are read.
+impl PartialEq for Learner {
+    fn eq(&self, other: &Learner) -> bool {
+        self.config == other.config
+            && self.kinds == other.kinds
+            && self.n_actions == other.n_actions
+            && self.coder == other.coder
+            && self.weights.len() == other.weights.len()
+            && self.weights.iter().zip(&other.weights).all(|(a, b)| a.to_bits() == b.to_bits())
+            && self.traces == other.traces
+            && self.rng == other.rng
+            && self.episode == other.episode
+            && self.tiles == other.tiles
+    }
 }
 
 impl std::fmt::Debug for Learner {
@@ -499,7 +516,7 @@ mod tests {
     /// `COST`; entering the goal ends the episode with +10. The optimal interior policy is
     /// up at (0,0), right at (0,1), up at (1,0), up at (1,1) (path cost 3 against ≥ 6).
     const COST: [f64; 9] = [0.0, 5.0, 1.0, 1.0, 1.0, 5.0, 4.0, 1.0, 0.0];
-    const INTERIOR: [(usize, usize); 4] = [(0, 1), (1, 0), (3, 0), (4, 1)];
+    const INTERIOR: [(usize, usize); 4] = [(0, 1), (1, 1), (3, 0), (4, 1)];
 
     fn grid(potential: Option<f64>, seed: u64, episodes: usize) -> Learner {
         let config = LearnerConfig { epsilon: 0.1, ..LearnerConfig::default() };
@@ -536,12 +553,12 @@ mod tests {
     #[test]
     fn constant_potential_keeps_the_optimal_greedy_policy() {
         for seed in [1, 2, 3] {
-            let plain = grid(None, seed, 500);
+            let plain = grid(None, seed, 2000);
             for (cell, best) in INTERIOR {
                 assert_eq!(plain.greedy(&[cell as f64]).unwrap(), best, "plain, cell {cell}");
             }
             for c in [2.0, -5.0, 40.0] {
-                let shaped = grid(Some(c), seed, 500);
+                let shaped = grid(Some(c), seed, 2000);
                 for (cell, best) in INTERIOR {
                     let got = shaped.greedy(&[cell as f64]).unwrap();
                     assert_eq!(got, best, "Φ = {c}, seed {seed}, cell {cell}");
@@ -549,7 +566,7 @@ mod tests {
                 // With γ = 1 a constant Φ adds c to the first update of each episode and
                 // cancels on every later one: values at the start move by c, the policy not.
                 let (p0, s0) = (q(&plain, 0), q(&shaped, 0));
-                assert!(((s0[1] - p0[1]) - c).abs() < 1.0, "{p0:?} {s0:?}");
+                assert!(((s0[1] - p0[1]) - c).abs() < 0.5, "{p0:?} {s0:?}");
             }
         }
     }

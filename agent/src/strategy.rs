@@ -2,7 +2,7 @@
 //! argument exchange, and which potential function a learning one uses.
 
 use crate::shaping::{
-    ArgumentationShaping, CombinedShaping, NoShaping, SeparationShaping, Shaping,
+    ArgumentationShaping, CombinedShaping, NoShaping, Shaping,
     ShapingConfig,
 };
 use serde::{Deserialize, Serialize};

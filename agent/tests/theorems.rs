@@ -160,3 +160,23 @@ proptest! {
         }
     }
 }
+
+/// The paper's Theorem 3 read literally ("if G ∩ Arg_i ≠ ∅, some A ∈ G promotes v_max^i")
+/// fails in about 0.3% of random 3-Takeaway states (found by a seeded search; never for
+/// N = 2): here T1's best value VO (O(3)) loses to T3's A(3) (VA) for the same action, and
+/// T1 is recommended F(4) (VF). The proof overlooks that G may defend T1's lower argument by
+/// defeating the higher one through a teammate. `theorem_3` above checks the corrected form.
+#[test]
+fn theorem_3_literal_counterexample() {
+    let keepers = [[8.0, -18.0], [5.0, -14.5], [-18.0, -4.5], [18.0, 6.5]];
+    let takers = [[0.0, 18.5], [-2.0, -11.0], [4.5, 19.0]];
+    let scene = Scene::new(keepers[0], &keepers, &takers).unwrap();
+    let c = case(3, &scene);
+    let cands = c.engine.candidates();
+    let names = |bits: &ArgumentBits| bitset::iter(bits).map(|a| cands.qualified_name(a)).collect::<Vec<_>>();
+    assert_eq!(names(&c.per_taker[0]), ["T1:O(3)", "T1:F(3)", "T1:F(4)"]);
+    assert_eq!(names(&c.grounded), ["T1:F(4)", "T2:TK", "T3:O(3)", "T3:F(3)", "T3:A(3)", "T3:C(3)"]);
+    let (t3a3, t1o3) = (cands.find(2, "A(3)").unwrap(), cands.find(0, "O(3)").unwrap());
+    assert!(c.engine.defeat_relation().attacks(t3a3, t1o3));
+    assert_eq!(c.engine.decision().recommended(0), Some(aarl_protocol::TakerAction::MarkKeeper(4)));
+}

@@ -20,7 +20,7 @@ pub struct ExplainArgs {
 }
 
 fn bad_input(message: impl std::fmt::Display) -> anyhow::Result<ExitCode> {
-    eprintln!("aarl explain: {message}");
+    eprintln!("{message}");
     Ok(ExitCode::from(2))
 }
 

@@ -38,7 +38,7 @@ pub struct GroundedArgs {
 }
 
 fn bad_input(message: impl std::fmt::Display) -> anyhow::Result<ExitCode> {
-    eprintln!("aarl grounded: {message}");
+    eprintln!("{message}");
     Ok(ExitCode::from(2))
 }
 

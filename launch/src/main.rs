@@ -7,6 +7,7 @@ use std::process::ExitCode;
 mod experiment;
 mod explain;
 mod grounded;
+mod run;
 
 #[derive(Debug, Parser)]
 #[command(name = "aarl", version, about = "Argumentation Accelerated Reinforcement Learning for RoboCup Takeaway")]
@@ -17,6 +18,8 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// One learning run: the field server plus N takers.
+    Run(run::RunArgs),
     /// Why each taker was told what it was told, for one scenario.
     Explain(explain::ExplainArgs),
     /// The grounded extension of an AF or VAF file (ICCMA, ASPARTIX apx or .vaf).
@@ -29,9 +32,11 @@ fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
         .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Run(args) => run::main(args),
         Command::Explain(args) => explain::main(args),
         Command::Grounded(args) => grounded::main(args),
         Command::Experiment(args) => experiment::main(args),

@@ -7,15 +7,17 @@
 mod action;
 mod message;
 mod observation;
+mod runtime;
 pub mod service;
 pub mod shm;
 
 pub use action::{ActionCodeError, EndReason, TakerAction};
 pub use message::{
-    ActionMsg, ArgumentBits, ArgumentMsg, ControlKind, ControlMsg, Header, MessageError,
-    ARGUMENT_WORDS, PROTOCOL_VERSION, SERVER_SENDER,
+    ARGUMENT_WORDS, ActionMsg, ArgumentBits, ArgumentMsg, ControlKind, ControlMsg, Header,
+    MessageError, PROTOCOL_VERSION, SERVER_SENDER,
 };
 pub use observation::{Body, Observation};
+pub use runtime::RuntimeConfig;
 
 /// Largest supported N in N-Takeaway (N takers, N+1 keepers).
 pub const MAX_TAKERS: usize = 8;

@@ -26,7 +26,13 @@ pub const SERVER_SENDER: u32 = u32::MAX;
 
 impl Header {
     pub fn new(sender: u32, run_id: u64, episode: u64, cycle: u64) -> Header {
-        Header { version: PROTOCOL_VERSION, sender, run_id, episode, cycle }
+        Header {
+            version: PROTOCOL_VERSION,
+            sender,
+            run_id,
+            episode,
+            cycle,
+        }
     }
 
     /// Validates version and run: what every receiver checks before looking at the cycle.
@@ -35,7 +41,10 @@ impl Header {
             return Err(MessageError::Version { got: self.version });
         }
         if self.run_id != run_id {
-            return Err(MessageError::Run { got: self.run_id, expected: run_id });
+            return Err(MessageError::Run {
+                got: self.run_id,
+                expected: run_id,
+            });
         }
         Ok(())
     }
@@ -44,10 +53,16 @@ impl Header {
     pub fn check(&self, run_id: u64, cycle: u64) -> Result<(), MessageError> {
         self.check_origin(run_id)?;
         if self.cycle < cycle {
-            return Err(MessageError::Stale { got: self.cycle, expected: cycle });
+            return Err(MessageError::Stale {
+                got: self.cycle,
+                expected: cycle,
+            });
         }
         if self.cycle > cycle {
-            return Err(MessageError::Future { got: self.cycle, expected: cycle });
+            return Err(MessageError::Future {
+                got: self.cycle,
+                expected: cycle,
+            });
         }
         Ok(())
     }
@@ -88,7 +103,12 @@ impl ArgumentMsg {
 
 impl ActionMsg {
     pub fn new(header: Header, action: crate::TakerAction, grounded_digest: u64) -> ActionMsg {
-        ActionMsg { header, action: action.code(), _pad: 0, grounded_digest }
+        ActionMsg {
+            header,
+            action: action.code(),
+            _pad: 0,
+            grounded_digest,
+        }
     }
 }
 
@@ -114,7 +134,11 @@ pub struct ControlMsg {
 
 impl ControlMsg {
     pub fn new(header: Header, kind: ControlKind, takers: u32) -> ControlMsg {
-        ControlMsg { header, kind: kind as u32, takers }
+        ControlMsg {
+            header,
+            kind: kind as u32,
+            takers,
+        }
     }
 
     pub fn kind(&self) -> Option<ControlKind> {
@@ -159,7 +183,9 @@ impl Observation {
     pub fn check(&self, run_id: u64, takers: usize) -> Result<(), MessageError> {
         self.header.check_origin(run_id)?;
         if self.header.sender != SERVER_SENDER {
-            return Err(MessageError::Sender { got: self.header.sender });
+            return Err(MessageError::Sender {
+                got: self.header.sender,
+            });
         }
         if self.takers as usize != takers || takers == 0 || takers > MAX_TAKERS {
             return Err(MessageError::Takers { got: self.takers });

@@ -28,11 +28,14 @@ pub fn norm_angle(mut a: f64) -> f64 {
     if !a.is_finite() {
         return 0.0;
     }
-    if a > PI || a <= -PI {
-        a = (a + PI).rem_euclid(2.0 * PI) - PI;
-        if a <= -PI {
-            a += 2.0 * PI;
-        }
+    if a.abs() > 64.0 * PI {
+        a = a.rem_euclid(2.0 * PI);
+    }
+    while a > PI {
+        a -= 2.0 * PI;
+    }
+    while a <= -PI {
+        a += 2.0 * PI;
     }
     a
 }
@@ -54,17 +57,17 @@ pub fn angle_at(at: V2, a: V2, b: V2) -> f64 {
 /// per metre along the line, between the two end points (Trilearn `getNrInSetInCone`).
 #[inline]
 pub fn in_cone(width: f64, start: V2, end: V2, obj: V2) -> bool {
+    // Along-line distance dot/|seg| and lateral distance |cross|/|seg|: compare without
+    // dividing by |seg|.
     let seg = end - start;
+    let rel = obj - start;
     let len2 = seg.norm_squared();
-    if len2 <= 0.0 {
+    let dot = rel.dot(&seg);
+    if len2 <= 0.0 || dot < 0.0 || dot > len2 {
         return false;
     }
-    let t = (obj - start).dot(&seg) / len2;
-    if !(0.0..=1.0).contains(&t) {
-        return false;
-    }
-    let on_line = start + seg * t;
-    (on_line - obj).norm() < width * (on_line - start).norm() && (obj - start).norm_squared() < len2
+    let cross = seg.x * rel.y - seg.y * rel.x;
+    cross.abs() < width * dot && rel.norm_squared() < len2
 }
 
 /// Trilearn `isAngInInterval`: whether `ang` lies on the counter-clockwise arc from `min`

@@ -75,7 +75,7 @@ pub fn decide(v: &KeeperView<'_>, k: usize, memory: &mut KeeperMemory) -> Comman
         return with_ball(v, k, memory);
     }
     if v.pred.fastest_keeper == k {
-        return skills::intercept(p, me, v.pred, v.pred.keeper_cycles[k]);
+        return skills::intercept(p, me, v.pred, v.pred.keeper_cycles[k], v.pred.fastest_taker_cycles);
     }
     get_open(v, k)
 }

@@ -7,6 +7,8 @@ use aarl_server::standalone::{self, StandaloneOptions};
 use clap::Parser;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 
 #[derive(Debug, Parser)]
 #[command(name = "aarl-server", version, about = "The aarl field server (N-Takeaway simulation)")]
@@ -40,6 +42,45 @@ struct Cli {
     /// Episode time limit in cycles (none by default).
     #[arg(long)]
     timeout: Option<u64>,
+    /// The run's config.toml (written by `aarl run`): serve a run of shared-memory takers.
+    #[arg(long, conflicts_with = "standalone")]
+    config: Option<PathBuf>,
+    /// Run id (hex) naming the run's iceoryx2 domain; given by `aarl run`.
+    #[arg(long, value_parser = parse_run_id)]
+    run_id: Option<u64>,
+}
+
+fn parse_run_id(s: &str) -> Result<u64, String> {
+    u64::from_str_radix(s.trim_start_matches("0x"), 16).map_err(|e| format!("run id `{s}`: {e}"))
+}
+
+/// Serves a run of `aarl run`: SIGTERM or SIGINT stop it cooperatively (the takers are told,
+/// finished episodes stay on disk).
+fn serve(config: &std::path::Path, run_id: u64, out: &std::path::Path) -> ExitCode {
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGTERM, signal_hook::consts::SIGINT] {
+        if let Err(e) = signal_hook::flag::register(sig, Arc::clone(&stop)) {
+            eprintln!("aarl-server: cannot install the signal handler: {e}");
+            return ExitCode::from(1);
+        }
+    }
+    match aarl_server::serve::serve(config, run_id, out, &stop) {
+        Ok(stats) => {
+            let s = stats.session;
+            tracing::info!(
+                cycles = s.cycles,
+                decisions = s.decisions,
+                agreement_violations = s.agreement_violations,
+                "run finished in {:.2} s",
+                s.wall_seconds
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("aarl-server: {e}");
+            ExitCode::from(if e.is_bad_input() { 2 } else { 1 })
+        }
+    }
 }
 
 fn parse_profile(s: &str) -> Result<Profile, String> {
@@ -51,11 +92,26 @@ fn parse_profile(s: &str) -> Result<Profile, String> {
 }
 
 fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
+        )
+        .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
+        .init();
     let cli = Cli::parse();
+    if let Some(config) = &cli.config {
+        let (Some(run_id), Some(out)) = (cli.run_id, &cli.out) else {
+            eprintln!("aarl-server: --config needs --run-id and --out (they come from `aarl run`)");
+            return ExitCode::from(2);
+        };
+        return serve(config, run_id, out);
+    }
     if !cli.standalone {
         eprintln!(
-            "aarl-server: only --standalone is available in this build (the lock-step mode for \
-             `aarl run` is not here yet); try `aarl-server --standalone --out DIR`"
+            "aarl-server: give --standalone (the simulation alone) or --config/--run-id/--out \
+             (a run started by `aarl run`)"
         );
         return ExitCode::from(2);
     }

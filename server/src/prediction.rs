@@ -30,6 +30,8 @@ pub struct Predictions {
     pub taker_cycles: [u32; MAX_TAKERS],
     /// Keeper with the fewest interception cycles (ties: lowest id).
     pub fastest_keeper: usize,
+    /// Fewest interception cycles of any taker.
+    pub fastest_taker_cycles: u32,
     /// Keeper ids by distance to the ball (ties: lowest id).
     pub keepers_by_ball: [usize; MAX_KEEPERS],
     /// Taker ids by distance to the ball (ties: lowest id).
@@ -51,6 +53,7 @@ impl Default for Predictions {
             keeper_cycles: [UNREACHABLE; MAX_KEEPERS],
             taker_cycles: [UNREACHABLE; MAX_TAKERS],
             fastest_keeper: 0,
+            fastest_taker_cycles: UNREACHABLE,
             keepers_by_ball: [0; MAX_KEEPERS],
             takers_by_ball: [0; MAX_TAKERS],
             grid: [V2::zeros(); GRID],
@@ -88,26 +91,73 @@ pub fn sort_by_key(ids: &mut [usize], key: impl Fn(usize) -> f64) {
     }
 }
 
+/// Full-power dash kinematics from rest along a fixed direction, tabulated once per
+/// [`Params`]: after `k` dashes a player whose stored velocity was `w` has moved
+/// `w·geo[k] + push[k]·u` (valid while the speed limit does not bind).
+#[derive(Debug, Clone, Copy)]
+struct DashTable {
+    /// `Σ_{j<k} decay^j`.
+    geo: [f64; HORIZON + 1],
+    /// Distance covered by `k` dashes from rest.
+    push: [f64; HORIZON + 1],
+}
+
+impl DashTable {
+    fn new(p: &Params) -> DashTable {
+        let a = p.max_power * p.dash_power_rate * p.effort;
+        let d = p.player_decay;
+        let mut t = DashTable { geo: [0.0; HORIZON + 1], push: [0.0; HORIZON + 1] };
+        let (mut v, mut x, mut g, mut dk) = (0.0, 0.0, 0.0, 1.0);
+        for k in 1..=HORIZON {
+            v += a;
+            x += v;
+            v *= d;
+            g += dk;
+            dk *= d;
+            t.geo[k] = g;
+            t.push[k] = x;
+        }
+        t
+    }
+}
+
 /// Earliest cycle `i ≤ HORIZON` at which `me` can have the predicted ball within kickable
 /// range, modelling up to five turns (one cycle each, at the turn capacity of the current
 /// speed) followed by full-power dashes, as keepaway's `getInterceptionPointBall` does.
 pub fn interception_cycles(p: &Params, me: &Player, ball_pos: &[V2; HORIZON + 1]) -> u32 {
+    interception_cycles_with(p, &DashTable::new(p), me, ball_pos)
+}
+
+fn interception_cycles_with(p: &Params, table: &DashTable, me: &Player, ball_pos: &[V2; HORIZON + 1]) -> u32 {
     let ka = p.kickable_area();
     if (ball_pos[0] - me.pos).norm() < ka {
         return 0;
     }
     let when_to_turn = WHEN_TO_TURN_DEG.to_radians();
     let roll = final_position(p, me);
-    let dash = polar(p.max_power * p.dash_power_rate * p.effort, 0.0).x;
+    let dash = p.max_power * p.dash_power_rate * p.effort;
+    let speed0 = me.vel.norm();
+    let facing = polar(1.0, me.body);
+    let cos_turn = when_to_turn.cos();
+    let straight_ok = speed0 + dash <= p.player_speed_max;
     for (i, &b) in ball_pos.iter().enumerate().skip(1) {
-        // Each cycle moves a player at most `player_speed_max`: skip hopeless cycles cheaply.
-        if (b - me.pos).norm() - ka > i as f64 * p.player_speed_max {
+        // The farthest a player can get in i cycles is dashing straight from its velocity.
+        if (b - me.pos).norm() - ka > speed0 * table.geo[i] + table.push[i] {
             continue;
         }
+        let rel = b - roll;
         let (mut pos, mut vel, mut body) = (me.pos, me.vel, me.body);
-        let to = dir(b - roll);
-        let mut ang = norm_angle(to - body);
         let mut turns = 0;
+        if straight_ok && rel.dot(&facing) > cos_turn * rel.norm() {
+            // Already headed for the point: no turn, and the dashes in closed form.
+            pos += vel * table.geo[i] + facing * table.push[i];
+            if (pos - b).norm() < ka || (pos - roll).norm() > rel.norm() - ka {
+                return i as u32;
+            }
+            continue;
+        }
+        let to = dir(rel);
+        let mut ang = norm_angle(to - body);
         while ang.abs() > when_to_turn && turns < 5.min(i) {
             turns += 1;
             let speed = vel.norm();
@@ -117,15 +167,21 @@ pub fn interception_cycles(p: &Params, me: &Player, ball_pos: &[V2; HORIZON + 1]
             vel *= p.player_decay;
             ang = norm_angle(to - body);
         }
-        let push = polar(dash, body);
-        for _ in turns..i {
-            vel += push;
-            let s = vel.norm();
-            if s > p.player_speed_max {
-                vel *= p.player_speed_max / s;
+        let dashes = i - turns;
+        let u = polar(1.0, body);
+        if vel.norm() + dash <= p.player_speed_max {
+            pos += vel * table.geo[dashes] + u * table.push[dashes];
+        } else {
+            let push = u * dash;
+            for _ in 0..dashes {
+                vel += push;
+                let s = vel.norm();
+                if s > p.player_speed_max {
+                    vel *= p.player_speed_max / s;
+                }
+                pos += vel;
+                vel *= p.player_decay;
             }
-            pos += vel;
-            vel *= p.player_decay;
         }
         if (pos - b).norm() < ka || (pos - roll).norm() > (b - roll).norm() - ka {
             return i as u32;
@@ -135,6 +191,12 @@ pub fn interception_cycles(p: &Params, me: &Player, ball_pos: &[V2; HORIZON + 1]
 }
 
 impl Predictions {
+    /// Interception cycles of the fastest keeper.
+    #[inline]
+    pub fn fastest_keeper_cycles(&self) -> u32 {
+        self.keeper_cycles[self.fastest_keeper]
+    }
+
     /// Ball position after `cycles` (the final predicted position beyond the horizon).
     #[inline]
     pub fn ball_at(&self, cycles: u32) -> V2 {
@@ -149,16 +211,19 @@ impl Predictions {
             self.ball_pos[i] = self.ball_pos[i - 1] + self.ball_vel[i - 1];
             self.ball_vel[i] = self.ball_vel[i - 1] * p.ball_decay;
         }
+        let table = DashTable::new(p);
         let mut fastest = 0;
         for (k, pl) in keepers.iter().enumerate() {
-            self.keeper_cycles[k] = interception_cycles(p, pl, &self.ball_pos);
+            self.keeper_cycles[k] = interception_cycles_with(p, &table, pl, &self.ball_pos);
             if self.keeper_cycles[k] < self.keeper_cycles[fastest] {
                 fastest = k;
             }
         }
         self.fastest_keeper = fastest;
+        self.fastest_taker_cycles = UNREACHABLE;
         for (t, pl) in takers.iter().enumerate() {
-            self.taker_cycles[t] = interception_cycles(p, pl, &self.ball_pos);
+            self.taker_cycles[t] = interception_cycles_with(p, &table, pl, &self.ball_pos);
+            self.fastest_taker_cycles = self.fastest_taker_cycles.min(self.taker_cycles[t]);
         }
         let b = ball.pos;
         sort_by_key(&mut self.keepers_by_ball[..keepers.len()], |k| (keepers[k].pos - b).norm_squared());
@@ -203,6 +268,23 @@ mod tests {
         assert_eq!(interception_cycles(&p, &behind, &ball_pos), 6, "one turn first");
         let far = [v2(100.0, 0.0); HORIZON + 1];
         assert_eq!(interception_cycles(&p, &me, &far), UNREACHABLE);
+    }
+
+    /// The tabulated dash kinematics agree with stepping the dashes one by one.
+    #[test]
+    fn closed_form_dashes_match_the_step_by_step_model() {
+        let p = Params::v15().noiseless();
+        let t = DashTable::new(&p);
+        let (w0, body) = (v2(0.2, -0.1), 0.7);
+        let u = polar(1.0, body);
+        let (mut pos, mut vel) = (V2::zeros(), w0);
+        for k in 1..=HORIZON {
+            vel += u * 0.6;
+            pos += vel;
+            vel *= p.player_decay;
+            let closed = w0 * t.geo[k] + u * t.push[k];
+            assert!((closed - pos).norm() < 1e-12, "k = {k}");
+        }
     }
 
     #[test]

@@ -114,10 +114,20 @@ pub fn move_command(p: &Params, me: &Player, target: V2, cycles: u32, dist_back:
     }
 }
 
-/// `intercept`: move towards where the predictor says I can first reach the ball
-/// (`cycles` from [`Predictions`]; the final predicted position if unreachable).
-pub fn intercept(p: &Params, me: &Player, pred: &Predictions, cycles: u32) -> Command {
-    let cycles = if cycles == UNREACHABLE { HORIZON as u32 } else { cycles };
+/// `intercept`: move towards the interception point. As in the framework's
+/// `getInterceptionPointBall`, the search for my own point does not look further than two
+/// cycles past the fastest opponent's interception (`opponent_cycles`); if I cannot get there
+/// first I go to where the ball will be when that opponent reaches it (with nobody reaching
+/// it, the final predicted position).
+pub fn intercept(p: &Params, me: &Player, pred: &Predictions, my_cycles: u32, opponent_cycles: u32) -> Command {
+    let limit = opponent_cycles.saturating_add(2);
+    let cycles = if my_cycles != UNREACHABLE && my_cycles <= limit {
+        my_cycles
+    } else if opponent_cycles != UNREACHABLE {
+        opponent_cycles
+    } else {
+        HORIZON as u32
+    };
     let target = pred.ball_at(cycles);
     if (drift(p, me.pos, me.vel, cycles.min(4)) - target).norm() < 0.5 {
         return turn_body_to_point(p, me, pred.ball_at(1), 1);

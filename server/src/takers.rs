@@ -79,7 +79,7 @@ pub fn keepaway(v: &TakerView<'_>, t: usize) -> Command {
     if other != t && other_dist < ka && other_dist <= closest_keeper {
         return skills::turn_body_to_point(p, me, v.pred.ball_at(1), 1);
     }
-    skills::intercept(p, me, v.pred, v.pred.taker_cycles[t])
+    skills::intercept(p, me, v.pred, v.pred.taker_cycles[t], v.pred.fastest_keeper_cycles())
 }
 
 /// A learning taker executing its macro action this cycle, with the holdBall override.
@@ -95,7 +95,7 @@ pub fn learning(v: &TakerView<'_>, t: usize, action: Macro, use_tackle: bool) ->
             if use_tackle && tackle_fail_probability(p, me, v.ball.pos) < 1.0 {
                 Command::Tackle { arg: 0.0 }
             } else {
-                skills::intercept(p, me, v.pred, v.pred.taker_cycles[t])
+                skills::intercept(p, me, v.pred, v.pred.taker_cycles[t], v.pred.fastest_keeper_cycles())
             }
         }
         Macro::MarkKeeper(k) => skills::mark(p, me, v.keepers[k].pos, v.ball.pos),
@@ -125,6 +125,6 @@ mod tests {
         // Keeper 0 holds the ball: its own "cone" is empty, and it is first in id order.
         assert_eq!(most_open_keeper(&v, 0), 0);
         assert_eq!(keepaway(&v, 2), skills::mark(&p, &takers[2], keepers[0].pos, ball.pos));
-        assert_eq!(keepaway(&v, 1), skills::intercept(&p, &takers[1], &pred, pred.taker_cycles[1]));
+        assert_eq!(keepaway(&v, 1), skills::intercept(&p, &takers[1], &pred, pred.taker_cycles[1], pred.fastest_keeper_cycles()));
     }
 }

@@ -193,6 +193,16 @@ impl World {
         Ok(())
     }
 
+    /// The commands applied at the last step: keepers in id order, then takers.
+    pub fn last_commands(&self) -> &[Command] {
+        &self.commands[..2 * self.n() + 1]
+    }
+
+    /// The keeper's memory of its last pass (for traces).
+    pub fn keeper_memory(&self, keeper: usize) -> Option<KeeperMemory> {
+        (keeper <= self.n()).then(|| self.memory[keeper])
+    }
+
     /// The macro action taker `taker` is executing (keeper ids, not ranks).
     pub fn taker_macro(&self, taker: usize) -> Option<Macro> {
         (taker < self.n()).then(|| self.macros[taker])

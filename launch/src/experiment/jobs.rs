@@ -37,10 +37,17 @@ pub struct Job {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Outcome {
     Finished { wall_seconds: f64 },
-    Failed(String),
-    /// Not started because the experiment was interrupted.
+    /// The run failed; `bad_input` when `aarl run` rejected its input (exit code 2), which every
+    /// further run would repeat.
+    Failed { reason: String, bad_input: bool },
+    /// Stopped by Ctrl-C while it ran.
+    Interrupted,
+    /// Not started: the experiment was interrupted, or a run rejected its input.
     NotStarted,
 }
+
+/// `aarl run`'s exit code for bad input (usage, config, file).
+const EXIT_BAD_INPUT: i32 = 2;
 
 #[derive(Debug, thiserror::Error)]
 pub enum JobsError {
@@ -119,8 +126,9 @@ pub fn prepare(out: &Path, plan: &Plan) -> Result<(Vec<RunSpec>, Vec<Job>), Jobs
 }
 
 /// Runs `program job.args` for every job, `parallel` at a time, and returns each job's outcome
-/// in job order. Once `stop` is set no further job starts.
+/// in job order. Once `stop` is set (Ctrl-C) or a run rejects its input, no further job starts.
 pub fn run_all(program: &Path, jobs: &[Job], parallel: usize, resumed: usize, stop: &AtomicBool) -> Vec<Outcome> {
+    let abort = AtomicBool::new(false);
     let total_runs = jobs.len() + resumed;
     let bar = progress_bar(jobs.iter().map(|j| j.cycles).sum());
     let next = AtomicUsize::new(0);
@@ -128,7 +136,8 @@ pub fn run_all(program: &Path, jobs: &[Job], parallel: usize, resumed: usize, st
     let failed = AtomicUsize::new(0);
     let done_cycles = AtomicU64::new(0);
     let workers = parallel.clamp(1, jobs.len().max(1));
-    let running: Mutex<Vec<Option<usize>>> = Mutex::new(vec![None; workers]);
+    // Per worker: the job it runs and the child's process id.
+    let running: Mutex<Vec<Option<(usize, u32)>>> = Mutex::new(vec![None; workers]);
     let outcomes: Mutex<Vec<Outcome>> = Mutex::new(vec![Outcome::NotStarted; jobs.len()]);
     let all_done = AtomicBool::new(false);
     let message = |finished: usize, failed: usize| {
@@ -146,11 +155,22 @@ pub fn run_all(program: &Path, jobs: &[Job], parallel: usize, resumed: usize, st
     std::thread::scope(|scope| {
         let (running_ref, done_ref, all_done_ref, bar_ref) = (&running, &done_cycles, &all_done, &bar);
         scope.spawn(move || {
+            let mut forwarded = false;
             while !all_done_ref.load(Ordering::SeqCst) {
+                if stop.load(Ordering::SeqCst) && !forwarded {
+                    // A terminal's Ctrl-C reaches the runs too (same process group); a SIGTERM
+                    // to the experiment alone does not, so pass the stop on. A run takes a
+                    // second signal as the same request.
+                    for &(_, pid) in lock(running_ref).iter().flatten() {
+                        let pid = nix::unistd::Pid::from_raw(i32::try_from(pid).unwrap_or(i32::MAX));
+                        let _ = nix::sys::signal::kill(pid, nix::sys::signal::Signal::SIGTERM);
+                    }
+                    forwarded = true;
+                }
                 let partial: u64 = lock(running_ref)
                     .iter()
                     .flatten()
-                    .filter_map(|&i| {
+                    .filter_map(|&(i, _)| {
                         results::last_end_cycle(&jobs[i].dir.join(EPISODES)).map(|c| c.min(jobs[i].cycles))
                     })
                     .sum();
@@ -160,21 +180,24 @@ pub fn run_all(program: &Path, jobs: &[Job], parallel: usize, resumed: usize, st
         });
         let workers: Vec<_> = (0..workers)
             .map(|slot| {
-                let (next, finished, failed, done_cycles, running, outcomes, bar) =
-                    (&next, &finished, &failed, &done_cycles, &running, &outcomes, &bar);
+                let (next, finished, failed, done_cycles, running, outcomes, bar, abort) =
+                    (&next, &finished, &failed, &done_cycles, &running, &outcomes, &bar, &abort);
                 scope.spawn(move || {
-                    while !stop.load(Ordering::SeqCst) {
+                    while !stop.load(Ordering::SeqCst) && !abort.load(Ordering::SeqCst) {
                         let i = next.fetch_add(1, Ordering::SeqCst);
                         let Some(job) = jobs.get(i) else { break };
-                        lock(running)[slot] = Some(i);
-                        let outcome = run_one(program, job);
+                        let outcome = run_one(program, job, stop, |pid| lock(running)[slot] = Some((i, pid)));
                         lock(running)[slot] = None;
                         done_cycles.fetch_add(job.cycles, Ordering::SeqCst);
                         let n = finished.fetch_add(1, Ordering::SeqCst) + 1;
                         let line = match &outcome {
-                            Outcome::Failed(why) => {
+                            Outcome::Failed { reason, bad_input } => {
                                 failed.fetch_add(1, Ordering::SeqCst);
-                                Some(format!("run {} failed: {why}", job.name))
+                                if *bad_input {
+                                    abort.store(true, Ordering::SeqCst);
+                                }
+                                let then = if *bad_input { "; it rejected its input, so no further run starts" } else { "" };
+                                Some(format!("run {} failed: {reason}{then}", job.name))
                             }
                             Outcome::Finished { wall_seconds } if bar.is_hidden() => Some(format!(
                                 "[{}/{total_runs}] {} finished ({wall_seconds:.1} s)",
@@ -235,31 +258,38 @@ fn say(bar: &ProgressBar, line: &str) {
     }
 }
 
-fn run_one(program: &Path, job: &Job) -> Outcome {
+/// Runs one job to its end; `started` gets the child's process id.
+fn run_one(program: &Path, job: &Job, stop: &AtomicBool, started: impl FnOnce(u32)) -> Outcome {
+    let failed = |reason: String, bad_input: bool| Outcome::Failed { reason, bad_input };
     let log_path = job.dir.join(RUN_LOG);
     let log = match File::create(&log_path) {
         Ok(f) => f,
-        Err(e) => return Outcome::Failed(format!("{}: {e}", log_path.display())),
+        Err(e) => return failed(format!("{}: {e}", log_path.display()), false),
     };
     let err_log = match log.try_clone() {
         Ok(f) => f,
-        Err(e) => return Outcome::Failed(format!("{}: {e}", log_path.display())),
+        Err(e) => return failed(format!("{}: {e}", log_path.display()), false),
     };
     let status = Command::new(program)
         .args(&job.args)
         .stdin(Stdio::null())
         .stdout(log)
         .stderr(err_log)
-        .status();
-    let why = match status {
-        Err(e) => format!("could not start {}: {e}", program.display()),
+        .spawn()
+        .and_then(|mut child| {
+            started(child.id());
+            child.wait()
+        });
+    let (why, bad_input) = match status {
+        Err(e) => (format!("could not start {}: {e}", program.display()), false),
         Ok(s) if s.success() => match results::read_summary(&job.dir.join(SUMMARY)) {
             Ok(summary) => return Outcome::Finished { wall_seconds: summary.wall_seconds },
-            Err(e) => format!("it exited successfully but left no valid summary ({e})"),
+            Err(e) => (format!("it exited successfully but left no valid summary ({e})"), false),
         },
-        Ok(s) => describe(s),
+        Ok(_) if stop.load(Ordering::SeqCst) => return Outcome::Interrupted,
+        Ok(s) => (describe(s), s.code() == Some(EXIT_BAD_INPUT)),
     };
-    Outcome::Failed(format!("{why}{}", tail(&log_path)))
+    failed(format!("{why}{}", tail(&log_path)), bad_input)
 }
 
 fn describe(status: std::process::ExitStatus) -> String {
@@ -365,7 +395,9 @@ printf '{"takers":2,"strategy":"sarsa","seed":%s,"simulated_hours":0.01,"cycles"
         assert_eq!(outcomes.len(), 4);
         assert_eq!(outcomes[0], Outcome::Finished { wall_seconds: 0.25 });
         match &outcomes[1] {
-            Outcome::Failed(why) => assert!(why.starts_with("exit code 1;") && why.ends_with("deadline passed"), "{why}"),
+            Outcome::Failed { reason, bad_input: false } => {
+                assert!(reason.starts_with("exit code 1;") && reason.ends_with("deadline passed"), "{reason}");
+            }
             other => panic!("seed 2 should fail, got {other:?}"),
         }
         assert_eq!(outcomes[2], Outcome::Finished { wall_seconds: 0.25 });
@@ -386,6 +418,41 @@ printf '{"takers":2,"strategy":"sarsa","seed":%s,"simulated_hours":0.01,"cycles"
         let out = tempfile::tempdir().unwrap();
         let jobs = shell_jobs(out.path(), 1);
         let outcomes = run_all(Path::new("/nonexistent/aarl"), &jobs, 1, 0, &AtomicBool::new(false));
-        assert!(matches!(&outcomes[0], Outcome::Failed(w) if w.starts_with("could not start /nonexistent/aarl")));
+        assert!(matches!(&outcomes[0], Outcome::Failed { reason, .. } if reason.starts_with("could not start /nonexistent/aarl")));
+    }
+
+    #[test]
+    fn a_stop_is_passed_on_to_the_running_runs() {
+        let out = tempfile::tempdir().unwrap();
+        let mut jobs = shell_jobs(out.path(), 3);
+        for j in &mut jobs {
+            // Bounded: were the stop not passed on, the run would end by itself after 20 s
+            // and the test would fail on its outcome.
+            j.args[1] = "exec sleep 20".into();
+        }
+        let stop = AtomicBool::new(false);
+        let outcomes = std::thread::scope(|s| {
+            s.spawn(|| {
+                std::thread::sleep(Duration::from_millis(300));
+                stop.store(true, Ordering::SeqCst);
+            });
+            run_all(Path::new("/bin/sh"), &jobs, 2, 0, &stop)
+        });
+        assert_eq!(outcomes, [Outcome::Interrupted, Outcome::Interrupted, Outcome::NotStarted]);
+    }
+
+    #[test]
+    fn a_run_rejecting_its_input_stops_the_experiment() {
+        let out = tempfile::tempdir().unwrap();
+        let mut jobs = shell_jobs(out.path(), 4);
+        for j in &mut jobs {
+            j.args[1] = "echo 'config-in.toml:3: unknown field `alpah`' >&2; exit 2".into();
+        }
+        let outcomes = run_all(Path::new("/bin/sh"), &jobs, 1, 0, &AtomicBool::new(false));
+        match &outcomes[0] {
+            Outcome::Failed { reason, bad_input: true } => assert!(reason.ends_with("unknown field `alpah`"), "{reason}"),
+            other => panic!("expected a bad-input failure, got {other:?}"),
+        }
+        assert_eq!(outcomes[1..], [Outcome::NotStarted, Outcome::NotStarted, Outcome::NotStarted]);
     }
 }

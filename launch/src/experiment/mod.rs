@@ -13,6 +13,7 @@ mod stats;
 use plan::{Overrides, Plan, Preset, Transport};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
@@ -63,7 +64,11 @@ pub fn main(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
     let out = args.out.clone().unwrap_or_else(|| Path::new("experiments").join(&plan.name));
     let parallel = args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
     let exe = std::env::current_exe().map_err(|e| anyhow::anyhow!("cannot find the aarl executable: {e}"))?;
-    let stop = AtomicBool::new(false);
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(sig, Arc::clone(&stop))
+            .map_err(|e| anyhow::anyhow!("cannot install the Ctrl-C handler: {e}"))?;
+    }
     run_experiment(&plan, &out, &exe, parallel, &stop)
 }
 
@@ -97,11 +102,15 @@ fn run_experiment(plan: &Plan, out: &Path, program: &Path, parallel: usize, stop
         .iter()
         .zip(&outcomes)
         .filter_map(|(job, outcome)| match outcome {
-            jobs::Outcome::Failed(reason) => Some(report::FailedRun { dir: job.name.clone(), reason: reason.clone() }),
+            jobs::Outcome::Failed { reason, .. } => {
+                Some(report::FailedRun { dir: job.name.clone(), reason: reason.clone() })
+            }
             _ => None,
         })
         .collect();
-    let interrupted = outcomes.iter().any(|o| *o == jobs::Outcome::NotStarted);
+    let bad_input = outcomes.iter().any(|o| matches!(o, jobs::Outcome::Failed { bad_input: true, .. }));
+    let interrupted = !bad_input
+        && outcomes.iter().any(|o| matches!(o, jobs::Outcome::NotStarted | jobs::Outcome::Interrupted));
 
     let mut per_series: Vec<Vec<results::RunData>> = vec![Vec::new(); plan.series.len()];
     for spec in plan.runs() {
@@ -145,7 +154,11 @@ fn run_experiment(plan: &Plan, out: &Path, program: &Path, parallel: usize, stop
     println!("{md}");
     eprintln!("wrote {}/{{report.md,summary.json,curves.csv,curves.svg,curves.png}}", out.display());
 
-    Ok(if interrupted {
+    Ok(if bad_input {
+        eprintln!("aarl: a run rejected its input; fix the experiment's [run] settings and rerun");
+        ExitCode::from(2)
+    } else if interrupted {
+        eprintln!("aarl: interrupted; rerun the same command to resume");
         ExitCode::from(130)
     } else if summary.runs_failed.is_empty() {
         ExitCode::SUCCESS

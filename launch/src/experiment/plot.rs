@@ -128,7 +128,7 @@ fn draw_panel<DB: DrawingBackend>(
         .y_desc("Average episode duration (seconds)")
         .label_style((FAMILY, 15))
         .axis_desc_style((FAMILY, 16))
-        .light_line_style(RGBColor(235, 235, 235))
+        .light_line_style(RGBColor(244, 244, 244))
         .draw()?;
 
     let mut seen: Vec<&str> = Vec::new();
@@ -196,7 +196,7 @@ mod tests {
         assert!(svg_text.contains("<svg") && svg_text.contains("2-Takeaway") && svg_text.contains("hand-coded"));
         let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&png).unwrap()));
         let mut reader = decoder.read_info().unwrap();
-        let mut pixels = vec![0; reader.output_buffer_size().unwrap()];
+        let mut pixels = vec![0; reader.output_buffer_size()];
         let frame = reader.next_frame(&mut pixels).unwrap();
         assert_eq!((frame.width, frame.height), (WIDTH, 2 * PANEL_HEIGHT));
         // Not a blank canvas: many pixels are neither white nor one single colour.

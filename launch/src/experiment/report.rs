@@ -399,7 +399,8 @@ mod tests {
         let vs_sarsa = &sum.comparisons[0];
         assert_eq!((vs_sarsa.reference.as_str(), vs_sarsa.other.as_str()), ("aarl", "sarsa"));
         let reference = stats::welch_t_test(&[5.0, 4.8, 5.2], &[7.0, 7.5, 6.5]).unwrap();
-        assert_eq!(vs_sarsa.welch, Some(reference));
+        let welch = vs_sarsa.welch.unwrap();
+        assert!((welch.t - reference.t).abs() < 1e-9 && (welch.p_value - reference.p_value).abs() < 1e-9, "{welch:?}");
 
         let md = markdown(&sum);
         assert!(md.contains("| aarl | 3 | 1 | 5.000 ± 0.200 |"), "{md}");

@@ -2,7 +2,7 @@
 //! its presence marks a complete run) and `episodes.csv`.
 
 use serde::Deserialize;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 pub const SUMMARY: &str = "summary.json";
 pub const EPISODES: &str = "episodes.csv";
@@ -16,10 +16,7 @@ pub struct RunSummary {
     pub seed: u64,
     pub simulated_hours: f64,
     pub cycles: u64,
-    pub episodes: u64,
     pub wall_seconds: f64,
-    #[serde(default)]
-    pub transport: Option<String>,
 }
 
 /// One finished episode, as the experiment needs it.
@@ -31,7 +28,6 @@ pub struct Episode {
 
 #[derive(Debug, Clone)]
 pub struct RunData {
-    pub dir: PathBuf,
     pub summary: RunSummary,
     pub episodes: Vec<Episode>,
 }
@@ -88,7 +84,7 @@ pub fn read_episodes(path: &Path) -> Result<Vec<Episode>, DataError> {
 pub fn load_run(dir: &Path) -> Result<RunData, DataError> {
     let summary = read_summary(&dir.join(SUMMARY))?;
     let episodes = read_episodes(&dir.join(EPISODES))?;
-    Ok(RunData { dir: dir.to_path_buf(), summary, episodes })
+    Ok(RunData { summary, episodes })
 }
 
 fn csv_error(file: &str, e: &csv::Error) -> DataError {

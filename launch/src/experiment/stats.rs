@@ -4,8 +4,9 @@ use super::results::Episode;
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, StudentsT};
 
-pub const CYCLES_PER_HOUR: f64 = 36_000.0;
-pub const SECONDS_PER_CYCLE: f64 = 0.1;
+/// Simulated cycles per hour (the server's 100 ms cycle).
+pub const CYCLES_PER_HOUR: f64 = aarl_server::episodes::CYCLES_PER_HOUR as f64;
+pub const SECONDS_PER_CYCLE: f64 = 3600.0 / CYCLES_PER_HOUR;
 
 pub fn mean(xs: &[f64]) -> Option<f64> {
     (!xs.is_empty()).then(|| xs.iter().sum::<f64>() / xs.len() as f64)

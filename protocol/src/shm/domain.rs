@@ -38,7 +38,12 @@ impl Domain {
             detail: format!("root path {root_text:?}: {e:?}"),
         })?;
         config.global.set_root_path(&root_path);
-        Ok(Domain { run_id, prefix, root, config })
+        Ok(Domain {
+            run_id,
+            prefix,
+            root,
+            config,
+        })
     }
 
     pub fn run_id(&self) -> u64 {

@@ -1,8 +1,8 @@
 use super::layout::{self, Events, PubSub, ids};
 use super::{Domain, ExchangeStats, ShmError, TakerSet, WaitStrategy};
 use crate::{
-    ActionMsg, ArgumentMsg, ControlKind, ControlMsg, Header, MAX_TAKERS, MessageError,
-    Observation, SERVER_SENDER, TakerAction, service,
+    ActionMsg, ArgumentMsg, ControlKind, ControlMsg, Header, MAX_TAKERS, MessageError, Observation,
+    SERVER_SENDER, TakerAction, service,
 };
 use iceoryx2::node::Node;
 use iceoryx2::port::listener::Listener;
@@ -52,7 +52,9 @@ struct Services<S: Service> {
 
 impl<S: Service> Services<S> {
     fn all_ports_connected(&self, n: usize) -> bool {
-        self.observations.iter().all(|s| s.dynamic_config().number_of_subscribers() >= 1)
+        self.observations
+            .iter()
+            .all(|s| s.dynamic_config().number_of_subscribers() >= 1)
             && self.arguments.iter().all(|s| {
                 let d = s.dynamic_config();
                 d.number_of_publishers() >= 1 && d.number_of_subscribers() >= n - 1
@@ -204,7 +206,10 @@ impl<S: Service> ServerPorts<S> {
         if ready {
             Ok(())
         } else {
-            Err(ShmError::Handshake { missing: all.minus(self.hello), waited: start.elapsed() })
+            Err(ShmError::Handshake {
+                missing: all.minus(self.hello),
+                waited: start.elapsed(),
+            })
         }
     }
 
@@ -213,7 +218,10 @@ impl<S: Service> ServerPorts<S> {
     /// cycle's decision-latency clock.
     pub fn publish_observation(&mut self, taker: usize, obs: &Observation) -> Result<(), ShmError> {
         if taker >= self.takers {
-            return Err(ShmError::TakerIndex { me: taker, takers: self.takers });
+            return Err(ShmError::TakerIndex {
+                me: taker,
+                takers: self.takers,
+            });
         }
         let cycle = obs.header.cycle;
         if obs.is_decision() && self.decision.map(|(c, _)| c) != Some(cycle) {
@@ -242,7 +250,11 @@ impl<S: Service> ServerPorts<S> {
     ) -> Result<(), ShmError> {
         let n = self.takers;
         if out.len() < n {
-            return Err(ShmError::Buffer { what: "action", got: out.len(), need: n });
+            return Err(ShmError::Buffer {
+                what: "action",
+                got: out.len(),
+                need: n,
+            });
         }
         let start = Instant::now();
         let all = TakerSet::all(n);
@@ -269,10 +281,19 @@ impl<S: Service> ServerPorts<S> {
             return Ok(());
         }
         if ready {
-            return Err(ShmError::Rejected { what: "actions", cycle, rejected });
+            return Err(ShmError::Rejected {
+                what: "actions",
+                cycle,
+                rejected,
+            });
         }
         self.stats.missed_deadlines += 1;
-        Err(ShmError::Missing { what: "actions", cycle, missing: all.minus(got), waited: start.elapsed() })
+        Err(ShmError::Missing {
+            what: "actions",
+            cycle,
+            missing: all.minus(got),
+            waited: start.elapsed(),
+        })
     }
 
     /// Tells every taker the run is over (they get [`super::Received::Stop`] once they have
@@ -280,7 +301,11 @@ impl<S: Service> ServerPorts<S> {
     pub fn stop(&mut self) -> Result<(), ShmError> {
         let header = Header::new(SERVER_SENDER, self.run_id, 0, self.last_cycle);
         self.control_down
-            .send_copy(ControlMsg::new(header, ControlKind::Stop, self.takers as u32))
+            .send_copy(ControlMsg::new(
+                header,
+                ControlKind::Stop,
+                self.takers as u32,
+            ))
             .map_err(|e| ShmError::ipc("send on", service::CONTROL_DOWN, e))?;
         for (i, n) in self.wake_takers.iter().enumerate() {
             n.notify_with_custom_event_id(ids::STOP)
@@ -324,13 +349,18 @@ fn check_hello(
     }
     let sender = msg.header.sender as usize;
     if sender >= takers {
-        return Err(MessageError::Sender { got: msg.header.sender });
+        return Err(MessageError::Sender {
+            got: msg.header.sender,
+        });
     }
     if msg.takers as usize != takers {
         return Err(MessageError::Takers { got: msg.takers });
     }
     if hello.contains(sender) {
-        return Err(MessageError::Duplicate { sender: msg.header.sender, cycle: msg.header.cycle });
+        return Err(MessageError::Duplicate {
+            sender: msg.header.sender,
+            cycle: msg.header.cycle,
+        });
     }
     Ok(sender)
 }
@@ -342,8 +372,9 @@ fn drain_actions<S: Service>(
     out: &mut [ActionMsg],
     stats: &mut ExchangeStats,
 ) -> Result<(), ShmError> {
-    while let Some(sample) =
-        actions.receive().map_err(|e| ShmError::ipc("receive on", service::ACTIONS, e))?
+    while let Some(sample) = actions
+        .receive()
+        .map_err(|e| ShmError::ipc("receive on", service::ACTIONS, e))?
     {
         let msg = *sample;
         drop(sample);
@@ -353,11 +384,16 @@ fn drain_actions<S: Service>(
         }
         let sender = msg.header.sender as usize;
         if sender >= takers {
-            stats.reject(&MessageError::Sender { got: msg.header.sender });
+            stats.reject(&MessageError::Sender {
+                got: msg.header.sender,
+            });
             continue;
         }
         if got.contains(sender) {
-            stats.reject(&MessageError::Duplicate { sender: msg.header.sender, cycle });
+            stats.reject(&MessageError::Duplicate {
+                sender: msg.header.sender,
+                cycle,
+            });
             continue;
         }
         if let Err(e) = TakerAction::from_code(msg.action, takers) {

@@ -97,7 +97,10 @@ impl Rejections {
 
     /// Non-zero counters in [`RejectReason::ALL`] order.
     pub fn iter(&self) -> impl Iterator<Item = (RejectReason, u64)> + '_ {
-        RejectReason::ALL.iter().map(|&r| (r, self.get(r))).filter(|&(_, n)| n > 0)
+        RejectReason::ALL
+            .iter()
+            .map(|&r| (r, self.get(r)))
+            .filter(|&(_, n)| n > 0)
     }
 
     pub fn merge(&mut self, other: &Rejections) {
@@ -244,17 +247,23 @@ impl ExchangeStats {
             stats.rejected.counts[reason as usize] += n;
         }
         for &(v, n) in &record.exchange_latency_ns {
-            stats.exchange_latency_ns.saturating_record_n(v.clamp(1, MAX_LATENCY_NS), n);
+            stats
+                .exchange_latency_ns
+                .saturating_record_n(v.clamp(1, MAX_LATENCY_NS), n);
         }
         for &(v, n) in &record.decision_latency_ns {
-            stats.decision_latency_ns.saturating_record_n(v.clamp(1, MAX_LATENCY_NS), n);
+            stats
+                .decision_latency_ns
+                .saturating_record_n(v.clamp(1, MAX_LATENCY_NS), n);
         }
         stats
     }
 }
 
 fn buckets(h: &Histogram<u64>) -> Vec<(u64, u64)> {
-    h.iter_recorded().map(|v| (v.value_iterated_to(), v.count_at_value())).collect()
+    h.iter_recorded()
+        .map(|v| (v.value_iterated_to(), v.count_at_value()))
+        .collect()
 }
 
 /// [`ExchangeStats`] as plain data (histograms as `(value_ns, count)` buckets).
@@ -331,8 +340,7 @@ mod tests {
 
     #[test]
     fn record_round_trip_and_merge() {
-        let mut a = ExchangeStats::default();
-        a.argument_messages_received = 6;
+        let mut a = ExchangeStats { argument_messages_received: 6, ..ExchangeStats::default() };
         a.rejected.count(RejectReason::Stale);
         for us in [10, 20, 30, 4000] {
             a.record_exchange(Duration::from_micros(us));
@@ -351,7 +359,10 @@ mod tests {
         assert_eq!(m.rejected.total(), 2);
         let s = MessageSummary::new(&m, 2, 3);
         assert_eq!(s.argument_messages, 12);
-        assert_eq!(s.argument_payload_bytes, 12 * std::mem::size_of::<ArgumentMsg>() as u64);
+        assert_eq!(
+            s.argument_payload_bytes,
+            12 * std::mem::size_of::<ArgumentMsg>() as u64
+        );
         assert!((s.exchange_latency_us.max - 4000.0).abs() < 4.0);
         assert_eq!(s.decision_latency_us, LatencySummary::default());
     }

@@ -87,11 +87,10 @@ impl<S: Service> TakerPorts<S> {
         for j in 0..takers {
             let svc = layout::arguments(&node, j, takers)?;
             if j == me {
-                arguments_out = Some(
-                    svc.publisher_builder()
-                        .create()
-                        .map_err(|e| ShmError::ipc("create publisher", &service::arguments(j), e))?,
-                );
+                arguments_out =
+                    Some(svc.publisher_builder().create().map_err(|e| {
+                        ShmError::ipc("create publisher", &service::arguments(j), e)
+                    })?);
                 arguments_in.push(None);
             } else {
                 arguments_in.push(Some(
@@ -121,16 +120,15 @@ impl<S: Service> TakerPorts<S> {
         for j in 0..takers {
             let svc = layout::taker_wake(&node, j, takers)?;
             if j == me {
-                wake = Some(
-                    svc.listener_builder()
-                        .create()
-                        .map_err(|e| ShmError::ipc("create listener", &service::taker_wake(j), e))?,
-                );
+                wake =
+                    Some(svc.listener_builder().create().map_err(|e| {
+                        ShmError::ipc("create listener", &service::taker_wake(j), e)
+                    })?);
             } else {
                 wake_teammates.push(
-                    svc.notifier_builder()
-                        .create()
-                        .map_err(|e| ShmError::ipc("create notifier", &service::taker_wake(j), e))?,
+                    svc.notifier_builder().create().map_err(|e| {
+                        ShmError::ipc("create notifier", &service::taker_wake(j), e)
+                    })?,
                 );
             }
             events.push(svc);
@@ -157,14 +155,20 @@ impl<S: Service> TakerPorts<S> {
             arguments_out,
             arguments_in,
             actions,
-            hello: HelloPort { sent: false, service: control_up_service, publisher: control_up },
+            hello: HelloPort {
+                sent: false,
+                service: control_up_service,
+                publisher: control_up,
+            },
             wake,
             wake_server,
             wake_teammates,
             _services: events,
             _node: node,
         };
-        ports.hello.try_send(&ports.wake_server, ports.run_id, ports.me, ports.takers)?;
+        ports
+            .hello
+            .try_send(&ports.wake_server, ports.run_id, ports.me, ports.takers)?;
         Ok(ports)
     }
 }
@@ -236,10 +240,20 @@ impl<S: Service> TakerPorts<S> {
         let wait = self.wait;
         let mut received = None;
         let ready = wait.wait_until(&self.wake, deadline, || {
-            self.hello.try_send(&self.wake_server, self.run_id, self.me, self.takers)?;
-            let ctx = ObsContext { run_id: self.run_id, me: self.me, takers: self.takers };
-            if next_observation(&self.observations, ctx, &mut self.last_cycle, out, &mut self.stats)?
-            {
+            self.hello
+                .try_send(&self.wake_server, self.run_id, self.me, self.takers)?;
+            let ctx = ObsContext {
+                run_id: self.run_id,
+                me: self.me,
+                takers: self.takers,
+            };
+            if next_observation(
+                &self.observations,
+                ctx,
+                &mut self.last_cycle,
+                out,
+                &mut self.stats,
+            )? {
                 received = Some(Received::Observation);
                 return Ok(true);
             }
@@ -274,7 +288,9 @@ impl<S: Service> TakerPorts<S> {
             }
             _ => {
                 self.stats.missed_deadlines += 1;
-                Err(ShmError::NoObservation { waited: start.elapsed() })
+                Err(ShmError::NoObservation {
+                    waited: start.elapsed(),
+                })
             }
         }
     }
@@ -312,6 +328,9 @@ impl<S: Service> TakerPorts<S> {
     ) -> Result<(), ShmError> {
         let start = Instant::now();
         let need = TakerSet::teammates(self.takers, self.me);
+        if need.is_empty() {
+            return Ok(());
+        }
         let mut done = Done::default();
         for j in need.iter() {
             let (found, stale) = self.pending[j].take(cycle);
@@ -330,7 +349,9 @@ impl<S: Service> TakerPorts<S> {
         let run_id = self.run_id;
         let ready = wait.wait_until(&self.wake, deadline, || {
             for j in need.minus(done.settled()).iter() {
-                let Some(sub) = &self.arguments_in[j] else { continue };
+                let Some(sub) = &self.arguments_in[j] else {
+                    continue;
+                };
                 drain_arguments(
                     sub,
                     (run_id, j, cycle),
@@ -353,12 +374,21 @@ impl<S: Service> TakerPorts<S> {
         }
         let missing = need.minus(done.got).minus(done.rejected);
         if missing.is_empty() {
-            return Err(ShmError::Rejected { what: "arguments", cycle, rejected: done.rejected });
+            return Err(ShmError::Rejected {
+                what: "arguments",
+                cycle,
+                rejected: done.rejected,
+            });
         }
         if !ready {
             self.stats.missed_deadlines += 1;
         }
-        Err(ShmError::Missing { what: "arguments", cycle, missing, waited: start.elapsed() })
+        Err(ShmError::Missing {
+            what: "arguments",
+            cycle,
+            missing,
+            waited: start.elapsed(),
+        })
     }
 
     /// Publishes this taker's action as given (the caller stamps the header) and wakes the
@@ -417,12 +447,18 @@ fn check_observation(
 ) -> Result<(), MessageError> {
     obs.check(ctx.run_id, ctx.takers)?;
     if obs.observer as usize != ctx.me {
-        return Err(MessageError::Observer { got: obs.observer, expected: ctx.me as u32 });
+        return Err(MessageError::Observer {
+            got: obs.observer,
+            expected: ctx.me as u32,
+        });
     }
     if let Some(last) = last_cycle
         && obs.header.cycle <= last
     {
-        return Err(MessageError::Stale { got: obs.header.cycle, expected: last + 1 });
+        return Err(MessageError::Stale {
+            got: obs.header.cycle,
+            expected: last + 1,
+        });
     }
     Ok(())
 }
@@ -434,13 +470,16 @@ fn drain_stop<S: Service>(
     stats: &mut ExchangeStats,
 ) -> Result<bool, ShmError> {
     let mut stop = false;
-    while let Some(sample) =
-        sub.receive().map_err(|e| ShmError::ipc("receive on", service::CONTROL_DOWN, e))?
+    while let Some(sample) = sub
+        .receive()
+        .map_err(|e| ShmError::ipc("receive on", service::CONTROL_DOWN, e))?
     {
         stats.control_messages_received += 1;
         let check = sample.header.check_origin(run_id).and_then(|()| {
             if sample.header.sender != SERVER_SENDER {
-                Err(MessageError::Sender { got: sample.header.sender })
+                Err(MessageError::Sender {
+                    got: sample.header.sender,
+                })
             } else if sample.kind() != Some(ControlKind::Stop) {
                 Err(MessageError::ControlKind { got: sample.kind })
             } else {
@@ -499,8 +538,9 @@ fn drain_arguments<S: Service>(
     done: &mut Done,
     stats: &mut ExchangeStats,
 ) -> Result<(), ShmError> {
-    while let Some(sample) =
-        sub.receive().map_err(|e| ShmError::ipc("receive on", &service::arguments(j), e))?
+    while let Some(sample) = sub
+        .receive()
+        .map_err(|e| ShmError::ipc("receive on", &service::arguments(j), e))?
     {
         let msg = *sample;
         drop(sample);
@@ -509,20 +549,26 @@ fn drain_arguments<S: Service>(
             continue;
         }
         if msg.header.sender as usize != j {
-            stats.reject(&MessageError::Sender { got: msg.header.sender });
+            stats.reject(&MessageError::Sender {
+                got: msg.header.sender,
+            });
             continue;
         }
         let c = msg.header.cycle;
         if c < cycle {
-            stats.reject(&MessageError::Stale { got: c, expected: cycle });
+            stats.reject(&MessageError::Stale {
+                got: c,
+                expected: cycle,
+            });
             continue;
         }
         if c > cycle {
             match pending.push(c, msg.bits) {
                 Push::Stored => {}
-                Push::Duplicate => {
-                    stats.reject(&MessageError::Duplicate { sender: msg.header.sender, cycle: c })
-                }
+                Push::Duplicate => stats.reject(&MessageError::Duplicate {
+                    sender: msg.header.sender,
+                    cycle: c,
+                }),
                 Push::DroppedOldest => stats.rejected.count(RejectReason::Overflow),
             }
             done.skipped = done.skipped.with(j);

@@ -26,11 +26,19 @@ impl TakerSet {
     }
 
     pub fn with(self, taker: usize) -> TakerSet {
-        if taker < MAX_TAKERS { TakerSet(self.0 | (1 << taker)) } else { self }
+        if taker < MAX_TAKERS {
+            TakerSet(self.0 | (1 << taker))
+        } else {
+            self
+        }
     }
 
     pub fn without(self, taker: usize) -> TakerSet {
-        if taker < MAX_TAKERS { TakerSet(self.0 & !(1 << taker)) } else { self }
+        if taker < MAX_TAKERS {
+            TakerSet(self.0 & !(1 << taker))
+        } else {
+            self
+        }
     }
 
     pub fn minus(self, other: TakerSet) -> TakerSet {
@@ -84,7 +92,10 @@ mod tests {
         assert!(s.without(0).without(2).without(3).is_empty());
         assert_eq!(TakerSet::EMPTY.to_string(), "none");
         assert_eq!(TakerSet::all(MAX_TAKERS).len(), MAX_TAKERS);
-        assert_eq!(TakerSet::all(3).minus(TakerSet::EMPTY.with(1)), TakerSet::EMPTY.with(0).with(2));
+        assert_eq!(
+            TakerSet::all(3).minus(TakerSet::EMPTY.with(1)),
+            TakerSet::EMPTY.with(0).with(2)
+        );
         assert!(!TakerSet::all(8).contains(8));
     }
 }

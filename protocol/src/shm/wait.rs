@@ -1,7 +1,7 @@
 use super::ShmError;
 use iceoryx2::port::listener::Listener;
-use iceoryx2::service::Service;
 use iceoryx2::port::listener::ListenerWaitError;
+use iceoryx2::service::Service;
 use std::time::{Duration, Instant};
 
 /// How a port waits for the next message: poll for up to `spin`, yielding the core between
@@ -26,12 +26,18 @@ impl WaitStrategy {
 
     /// Always block on the listener (lowest CPU use).
     pub const fn blocking() -> WaitStrategy {
-        WaitStrategy { spin: Duration::ZERO, slice: WaitStrategy::DEFAULT_SLICE }
+        WaitStrategy {
+            spin: Duration::ZERO,
+            slice: WaitStrategy::DEFAULT_SLICE,
+        }
     }
 
     /// Poll for up to `spin` before blocking.
     pub const fn spin_then_block(spin: Duration) -> WaitStrategy {
-        WaitStrategy { spin, slice: WaitStrategy::DEFAULT_SLICE }
+        WaitStrategy {
+            spin,
+            slice: WaitStrategy::DEFAULT_SLICE,
+        }
     }
 
     /// Polls `ready` until it returns `Ok(true)` (→ `Ok(true)`) or `deadline` passes

@@ -1,0 +1,99 @@
+//! The `aarl-taker` process: one [`Taker`] behind its iceoryx2 ports. Per decision: receive
+//! the observation, publish the applicable arguments, collect the teammates' arguments for
+//! the same cycle, decide, publish the action. Every wait is bounded.
+
+use crate::run_file::{RunFileError, TakerRunFile};
+use crate::taker::{Taker, TakerCounters, TakerError};
+use aarl_protocol::shm::{Domain, Received, ShmError, StatsRecord, TakerPorts, WaitStrategy, ipc};
+use aarl_protocol::{ActionMsg, ArgumentBits, ArgumentMsg, Header, MAX_TAKERS, Observation};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// What a taker reports to the launcher at the end of a run.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct TakerStats {
+    pub taker: usize,
+    pub counters: TakerCounters,
+    pub exchange: StatsRecord,
+}
+
+/// Where taker `me` (0-based) writes its counters inside the run folder.
+pub fn stats_path(run_dir: &Path, me: usize) -> PathBuf {
+    run_dir.join("logs").join(format!("taker-{}-stats.json", me + 1))
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ProcessError {
+    #[error(transparent)]
+    RunFile(#[from] RunFileError),
+    #[error(transparent)]
+    Taker(#[from] TakerError),
+    #[error(transparent)]
+    Shm(#[from] ShmError),
+    #[error("{path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+}
+
+impl ProcessError {
+    pub fn is_bad_input(&self) -> bool {
+        matches!(self, ProcessError::RunFile(_))
+    }
+}
+
+/// How often a waiting taker looks at the stop flag.
+const STOP_CHECK: Duration = Duration::from_millis(200);
+
+/// Runs taker `me` of the run until the server's stop (or `stop`); returns its counters.
+pub fn run(
+    config: &Path,
+    run_id: u64,
+    me: usize,
+    stop: &AtomicBool,
+) -> Result<TakerStats, ProcessError> {
+    let file = TakerRunFile::load(config)?;
+    let arguments = file.argument_set()?;
+    let mut taker = Taker::new(&file.setup(me, &arguments))?;
+    let domain = Domain::new(run_id)?;
+    let wait = WaitStrategy::spin_then_block(file.runtime.spin());
+    let mut ports = TakerPorts::<ipc::Service>::open(&domain, me, file.takers, wait)?;
+    let timeout = file.runtime.message_timeout().max(file.runtime.handshake_timeout());
+    let mut obs = Observation::default();
+    let mut inbox = [ArgumentBits::default(); MAX_TAKERS];
+    let n = file.takers;
+    loop {
+        // Wait in slices so a stop signal is noticed even while the server is silent.
+        let give_up = Instant::now() + timeout;
+        let received = loop {
+            let slice = (Instant::now() + STOP_CHECK).min(give_up);
+            match ports.receive_observation(slice, &mut obs) {
+                Ok(r) => break r,
+                Err(ShmError::NoObservation { .. })
+                    if Instant::now() < give_up && !stop.load(Ordering::Relaxed) => {}
+                Err(e) => return Err(e.into()),
+            }
+        };
+        if received == Received::Stop || stop.load(Ordering::Relaxed) {
+            break;
+        }
+        let h = obs.header;
+        if let Some(bits) = taker.observe(&obs) {
+            let header = Header::new(me as u32, run_id, h.episode, h.cycle);
+            ports.publish_arguments(&ArgumentMsg { header, bits })?;
+            inbox = [ArgumentBits::default(); MAX_TAKERS];
+            let deadline = Instant::now() + file.runtime.message_timeout();
+            ports.collect_arguments(h.cycle, deadline, &mut inbox, |sender, bits| {
+                taker.check_teammate(sender as usize, bits)
+            })?;
+        }
+        let decision = taker.decide(&inbox[..n])?;
+        ports.publish_action(&ActionMsg {
+            header: Header::new(me as u32, run_id, h.episode, h.cycle),
+            action: decision.action.code(),
+            _pad: 0,
+            grounded_digest: decision.grounded_digest,
+        })?;
+    }
+    Ok(TakerStats { taker: me, counters: taker.counters(), exchange: ports.stats().to_record() })
+}

@@ -1,0 +1,94 @@
+//! The part of a run's `config.toml` (written by `aarl run`) that a taker reads. The file is
+//! the one source of truth for every process of a run; keys that belong to the server or the
+//! launcher are ignored here.
+
+use crate::shaping::ShapingConfig;
+use crate::taker::{Exchange, TakerSetup};
+use crate::{ArgSetError, ArgumentSet, LearnerConfig, Strategy};
+use aarl_protocol::RuntimeConfig;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(default)]
+pub struct TakerRunFile {
+    pub takers: usize,
+    pub strategy: Strategy,
+    pub seed: u64,
+    pub exchange: Exchange,
+    /// Argument-set file; the built-in set (the paper's) when absent.
+    pub args: Option<PathBuf>,
+    /// Overrides the argument set's c (Eq. 1).
+    pub c: Option<f64>,
+    pub learner: LearnerConfig,
+    pub shaping: ShapingConfig,
+    pub runtime: RuntimeConfig,
+}
+
+impl Default for TakerRunFile {
+    fn default() -> Self {
+        TakerRunFile {
+            takers: 2,
+            strategy: Strategy::default(),
+            seed: 0,
+            exchange: Exchange::default(),
+            args: None,
+            c: None,
+            learner: LearnerConfig::default(),
+            shaping: ShapingConfig::default(),
+            runtime: RuntimeConfig::default(),
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunFileError {
+    #[error("{path}: {source}")]
+    Read { path: String, source: std::io::Error },
+    #[error("{path}: {message}")]
+    Parse { path: String, message: String },
+    #[error(transparent)]
+    Arguments(#[from] ArgSetError),
+    #[error("c = {0}: Eq. 1 needs a finite c > 0")]
+    C(f64),
+}
+
+impl TakerRunFile {
+    pub fn load(path: &Path) -> Result<TakerRunFile, RunFileError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| RunFileError::Read { path: path.display().to_string(), source })?;
+        toml::from_str(&text).map_err(|e| RunFileError::Parse {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })
+    }
+
+    /// The argument set of the run, with the `c` override applied.
+    pub fn argument_set(&self) -> Result<ArgumentSet, RunFileError> {
+        let mut set = match &self.args {
+            Some(path) => ArgumentSet::from_file(path)?,
+            None => ArgumentSet::builtin(),
+        };
+        if let Some(c) = self.c {
+            if !(c.is_finite() && c > 0.0) {
+                return Err(RunFileError::C(c));
+            }
+            set.c = c;
+        }
+        Ok(set)
+    }
+
+    /// The setup of taker `me` (0-based) of this run.
+    pub fn setup<'a>(&'a self, me: usize, arguments: &'a ArgumentSet) -> TakerSetup<'a> {
+        TakerSetup {
+            me,
+            takers: self.takers,
+            strategy: self.strategy,
+            exchange: self.exchange,
+            arguments,
+            learner: &self.learner,
+            shaping: &self.shaping,
+            seed: crate::taker::taker_seed(self.seed, me),
+        }
+    }
+}

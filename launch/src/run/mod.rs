@@ -1,0 +1,325 @@
+//! `aarl run`: one learning run, over shared memory (the field server and N taker processes)
+//! or in-process.
+
+mod config;
+mod inprocess;
+mod summary;
+mod supervise;
+
+pub use config::{RunConfig, Transport};
+
+use aarl_agent::process::{self as taker_process, TakerStats};
+use aarl_agent::run_file::TakerRunFile;
+use aarl_agent::{Exchange, Strategy, Taker};
+use aarl_protocol::shm::{ExchangeStats, remove_domain_resources};
+use aarl_server::episodes::{EpisodeStats, EpisodeWriter, write_json_atomic};
+use aarl_server::serve::{self, ServerStats};
+use aarl_server::session::{self, SessionOptions};
+use aarl_server::{ObservationMode, World};
+use anyhow::{Context, bail};
+use inprocess::InProcessLink;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+use summary::{SummaryInputs, summarize};
+use supervise::{Outcome, Supervisor};
+
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// N-Takeaway: N+1 keepers against N takers (1 to 8) [default: 2].
+    #[arg(long)]
+    pub takers: Option<usize>,
+    /// Taker strategy [default: aarl].
+    #[arg(long, value_enum)]
+    pub strategy: Option<Strategy>,
+    /// Simulated hours (36,000 cycles each) [default: 1].
+    #[arg(long)]
+    pub hours: Option<f64>,
+    /// Master seed of the run [default: 1].
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// shm: separate processes over iceoryx2; in-process: one process [default: shm].
+    #[arg(long, value_enum)]
+    pub transport: Option<Transport>,
+    /// arguments: takers publish their applicable arguments; local: each derives its
+    /// teammates' from its own observation [default: arguments].
+    #[arg(long, value_enum)]
+    pub exchange: Option<Exchange>,
+    /// exact (the paper's full state) or quantized (rcssserver-style, per observer).
+    #[arg(long, value_parser = parse_observation)]
+    pub observation: Option<ObservationMode>,
+    /// 100 ms wall-clock cycles instead of lock-step.
+    #[arg(long)]
+    pub realtime: bool,
+    /// Side of the square field in metres [default: 40].
+    #[arg(long)]
+    pub field: Option<f64>,
+    /// Argument set (TOML) replacing the built-in one.
+    #[arg(long)]
+    pub args: Option<PathBuf>,
+    /// TOML file with any of these options plus [learner], [world], [shaping], [runtime].
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Run folder [default: runs/<strategy>-<N>t-s<seed>-<timestamp>/].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+fn parse_observation(s: &str) -> Result<ObservationMode, String> {
+    match s {
+        "exact" => Ok(ObservationMode::Exact),
+        "quantized" => Ok(ObservationMode::Quantized),
+        _ => Err(format!("unknown observation mode `{s}` (exact or quantized)")),
+    }
+}
+
+impl RunArgs {
+    fn resolve(&self) -> anyhow::Result<RunConfig> {
+        let mut c = match &self.config {
+            Some(path) => RunConfig::from_file(path)?,
+            None => RunConfig::default(),
+        };
+        macro_rules! flag {
+            ($($f:ident),*) => { $( if let Some(v) = self.$f.clone() { c.$f = v; } )* };
+        }
+        flag!(takers, strategy, hours, seed, transport, exchange, observation, field);
+        if self.realtime {
+            c.realtime = true;
+        }
+        if self.args.is_some() {
+            c.args = self.args.clone();
+        }
+        c.resolve()?;
+        Ok(c)
+    }
+}
+
+pub fn main(args: RunArgs) -> anyhow::Result<ExitCode> {
+    let config = match args.resolve() {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("aarl run: {e:#}");
+            return Ok(ExitCode::from(2));
+        }
+    };
+    let out = args.out.clone().unwrap_or_else(|| config.default_out());
+    let interrupted = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(sig, Arc::clone(&interrupted))
+            .context("installing the signal handler")?;
+    }
+    let outcome = execute(&config, &out, &interrupted)?;
+    match outcome {
+        RunEnd::Done(summary) => {
+            println!(
+                "{}: {} episodes in {:.2} simulated hours, mean {:.2} s (last 10%: {:.2} s), \
+                 {:.0} cycles/s; {}",
+                out.display(),
+                summary.episodes,
+                summary.simulated_hours,
+                summary.mean_episode_seconds,
+                summary.final_mean_episode_seconds,
+                summary.cycles_per_second,
+                if config.strategy.uses_arguments() {
+                    format!("agreement violations {}", summary.agreement_violations)
+                } else {
+                    "no arguments".into()
+                }
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        RunEnd::Interrupted => {
+            eprintln!("aarl run: interrupted; finished episodes are in {}", out.display());
+            Ok(ExitCode::from(130))
+        }
+        RunEnd::Failed(message) => {
+            eprintln!("aarl run: {message}; finished episodes are in {}", out.display());
+            Ok(ExitCode::from(1))
+        }
+    }
+}
+
+/// How a run ended.
+#[derive(Debug)]
+pub enum RunEnd {
+    Done(Box<summary::RunSummary>),
+    Interrupted,
+    Failed(String),
+}
+
+/// Runs `config` into the run folder `out` (created if needed; `config.toml`, `episodes.csv`,
+/// `summary.json` and `logs/` end up there).
+pub fn execute(config: &RunConfig, out: &Path, interrupted: &Arc<AtomicBool>) -> anyhow::Result<RunEnd> {
+    std::fs::create_dir_all(out.join("logs"))
+        .with_context(|| format!("creating the run folder {}", out.display()))?;
+    let config_path = out.join("config.toml");
+    std::fs::write(&config_path, config.to_toml()?)
+        .with_context(|| config_path.display().to_string())?;
+    let started = Instant::now();
+    let end = match config.transport {
+        Transport::InProcess => run_in_process(config, out, interrupted)?,
+        Transport::Shm => run_shm(config, &config_path, out, interrupted)?,
+    };
+    let Ended::Finished { session, exchange, takers } = end else {
+        return Ok(match end {
+            Ended::Interrupted => RunEnd::Interrupted,
+            Ended::Failed(m) => RunEnd::Failed(m),
+            Ended::Finished { .. } => unreachable!(),
+        });
+    };
+    if session.interrupted {
+        return Ok(RunEnd::Interrupted);
+    }
+    let episodes = summary::episode_stats(&out.join("episodes.csv"), config.cycles())?;
+    let summary = summarize(&SummaryInputs {
+        config,
+        session: &session,
+        episodes: &episodes,
+        wall_seconds: started.elapsed().as_secs_f64(),
+        exchange: &exchange,
+        takers: &takers,
+    });
+    let path = out.join("summary.json");
+    write_json_atomic(&path, &summary).with_context(|| path.display().to_string())?;
+    Ok(RunEnd::Done(Box::new(summary)))
+}
+
+enum Ended {
+    Finished { session: session::SessionReport, exchange: ExchangeStats, takers: Vec<TakerStats> },
+    Interrupted,
+    Failed(String),
+}
+
+fn run_in_process(config: &RunConfig, out: &Path, interrupted: &AtomicBool) -> anyhow::Result<Ended> {
+    let mut world = World::new(&config.world, config.seed)?;
+    let csv_path = out.join("episodes.csv");
+    let file = std::fs::File::create(&csv_path).with_context(|| csv_path.display().to_string())?;
+    let mut episodes = EpisodeWriter::new(BufWriter::new(file))?;
+    let mut stats = EpisodeStats::new(config.cycles());
+    let opts = SessionOptions { cycles: config.cycles(), realtime: config.realtime, stop: interrupted };
+    // The takers read exactly what their processes would read: the written config.toml.
+    let file = TakerRunFile::load(&out.join("config.toml"))?;
+    let report = if config.strategy == Strategy::Keepaway {
+        session::run(&mut world, None, &mut episodes, &mut stats, opts)?
+    } else {
+        let arguments = file.argument_set()?;
+        let takers = (0..config.takers)
+            .map(|i| Taker::new(&file.setup(i, &arguments)))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut link = InProcessLink::new(takers);
+        let report = session::run(&mut world, Some(&mut link), &mut episodes, &mut stats, opts)?;
+        let takers = link
+            .takers()
+            .iter()
+            .map(|t| TakerStats { taker: t.me(), counters: t.counters(), exchange: ExchangeStats::default().to_record() })
+            .collect();
+        return Ok(Ended::Finished { session: report, exchange: ExchangeStats::default(), takers });
+    };
+    Ok(Ended::Finished { session: report, exchange: ExchangeStats::default(), takers: Vec::new() })
+}
+
+/// Finds `aarl-server` / `aarl-taker` beside this executable, then on `PATH`.
+fn sibling(name: &str) -> anyhow::Result<PathBuf> {
+    if let Ok(me) = std::env::current_exe()
+        && let Some(dir) = me.parent()
+    {
+        let candidate = dir.join(name);
+        if candidate.is_file() {
+            return Ok(candidate);
+        }
+    }
+    if let Some(paths) = std::env::var_os("PATH") {
+        for dir in std::env::split_paths(&paths) {
+            let candidate = dir.join(name);
+            if candidate.is_file() {
+                return Ok(candidate);
+            }
+        }
+    }
+    bail!("cannot find `{name}` beside `aarl` or on PATH (build it: cargo build --release --bins)")
+}
+
+/// A run id no other run on this machine has at the same time: time, pid and a counter.
+fn new_run_id() -> u64 {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos() as u64);
+    let mut z = nanos ^ (u64::from(std::process::id()) << 32) ^ COUNTER.fetch_add(1, Ordering::Relaxed);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Grace for the cooperative stop before SIGTERM and SIGKILL.
+const STOP_GRACE: Duration = Duration::from_millis(1000);
+
+fn run_shm(
+    config: &RunConfig,
+    config_path: &Path,
+    out: &Path,
+    interrupted: &Arc<AtomicBool>,
+) -> anyhow::Result<Ended> {
+    let server_bin = sibling("aarl-server")?;
+    let taker_bin = if config.strategy == Strategy::Keepaway { None } else { Some(sibling("aarl-taker")?) };
+    let run_id = new_run_id();
+    let run_hex = format!("{run_id:016x}");
+    let log = |name: &str| {
+        let path = out.join("logs").join(format!("{name}.log"));
+        std::fs::File::create(&path).with_context(|| path.display().to_string())
+    };
+    let mut sup = Supervisor::new(Arc::clone(interrupted));
+    let mut server = Command::new(&server_bin);
+    server.arg("--config").arg(config_path).arg("--run-id").arg(&run_hex).arg("--out").arg(out);
+    sup.spawn("server", server, log("server")?).context("starting aarl-server")?;
+    if let Some(bin) = &taker_bin {
+        for i in 1..=config.takers {
+            let name = format!("taker-{i}");
+            let mut taker = Command::new(bin);
+            taker
+                .arg("--config")
+                .arg(config_path)
+                .arg("--run-id")
+                .arg(&run_hex)
+                .arg("--taker")
+                .arg(i.to_string())
+                .arg("--out")
+                .arg(out);
+            sup.spawn(&name, taker, log(&name)?).with_context(|| format!("starting {name}"))?;
+        }
+    }
+    let outcome = sup.watch("server", Duration::from_secs(5));
+    sup.shutdown("server", STOP_GRACE);
+    drop(sup);
+    if let Err(e) = remove_domain_resources(run_id) {
+        tracing::warn!("removing the run's shared-memory files: {e}");
+    }
+    match outcome {
+        Outcome::Completed => {}
+        Outcome::Interrupted => return Ok(Ended::Interrupted),
+        Outcome::Died { name, status } => {
+            return Ok(Ended::Failed(format!(
+                "{name} died ({status}); see {}",
+                out.join("logs").join(format!("{name}.log")).display()
+            )));
+        }
+    }
+    let read = |path: PathBuf| -> anyhow::Result<Vec<u8>> {
+        std::fs::read(&path).with_context(|| path.display().to_string())
+    };
+    let server_stats: ServerStats = serde_json::from_slice(&read(serve::stats_path(out))?)?;
+    let mut exchange = server_stats.exchange.as_ref().map(ExchangeStats::from_record).unwrap_or_default();
+    let mut takers = Vec::new();
+    if taker_bin.is_some() {
+        for i in 0..config.takers {
+            let stats: TakerStats = serde_json::from_slice(&read(taker_process::stats_path(out, i))?)?;
+            exchange.merge(&ExchangeStats::from_record(&stats.exchange));
+            takers.push(stats);
+        }
+    }
+    Ok(Ended::Finished { session: server_stats.session, exchange, takers })
+}

@@ -1,0 +1,119 @@
+//! `summary.json` of a run: the contract's fields, from the episodes, the server's counters and
+//! the takers' counters.
+
+use super::config::RunConfig;
+use aarl_agent::process::TakerStats;
+use aarl_protocol::shm::{ExchangeStats, MessageSummary};
+use aarl_server::EpisodeRecord;
+use aarl_server::episodes::{CYCLES_PER_HOUR, EndCounts, EpisodeStats};
+use aarl_server::session::SessionReport;
+use anyhow::Context;
+use serde::Serialize;
+use std::path::Path;
+
+#[derive(Debug, Clone, Serialize)]
+pub struct RunSummary {
+    pub takers: usize,
+    pub strategy: String,
+    pub transport: String,
+    pub exchange: String,
+    pub observation: String,
+    pub seed: u64,
+    pub realtime: bool,
+    pub simulated_hours: f64,
+    pub cycles: u64,
+    pub episodes: u64,
+    pub decisions: u64,
+    pub mean_episode_seconds: f64,
+    pub final_mean_episode_seconds: f64,
+    /// Whole run, process start-up and shutdown included.
+    pub wall_seconds: f64,
+    /// Simulated cycles per second of the server's loop (start-up excluded).
+    pub cycles_per_second: f64,
+    pub grounded_nonempty_fraction: Option<f64>,
+    pub agreement_violations: u64,
+    pub deadline_misses: u64,
+    pub rejected_messages: u64,
+    pub end_reasons: EndCounts,
+    pub messages: MessageSummary,
+}
+
+/// Reads `episodes.csv` back (the shm server wrote it) into episode statistics.
+pub fn episode_stats(path: &Path, total_cycles: u64) -> anyhow::Result<EpisodeStats> {
+    let mut stats = EpisodeStats::new(total_cycles);
+    let mut reader = csv::Reader::from_path(path).with_context(|| path.display().to_string())?;
+    for (i, row) in reader.deserialize::<EpisodeRow>().enumerate() {
+        let row = row.with_context(|| format!("{}:{}", path.display(), i + 2))?;
+        let reason = match row.end_reason.as_str() {
+            "taken" => aarl_protocol::EndReason::Taken,
+            "out" => aarl_protocol::EndReason::Out,
+            "timeout" => aarl_protocol::EndReason::Timeout,
+            other => anyhow::bail!("{}:{}: unknown end_reason {other:?}", path.display(), i + 2),
+        };
+        stats.add(&EpisodeRecord {
+            episode: row.episode,
+            start_cycle: row.start_cycle,
+            end_cycle: row.end_cycle,
+            duration_cycles: row.duration_cycles,
+            reason,
+        });
+    }
+    Ok(stats)
+}
+
+#[derive(Debug, serde::Deserialize)]
+struct EpisodeRow {
+    episode: u64,
+    start_cycle: u64,
+    end_cycle: u64,
+    duration_cycles: u64,
+    end_reason: String,
+}
+
+/// Everything the summary is computed from.
+#[derive(Debug)]
+pub struct SummaryInputs<'a> {
+    pub config: &'a RunConfig,
+    pub session: &'a SessionReport,
+    pub episodes: &'a EpisodeStats,
+    pub wall_seconds: f64,
+    /// Transport counters merged over the server and every taker (empty in-process).
+    pub exchange: &'a ExchangeStats,
+    pub takers: &'a [TakerStats],
+}
+
+pub fn summarize(inputs: &SummaryInputs<'_>) -> RunSummary {
+    let c = inputs.config;
+    let s = inputs.session;
+    let grounded_nonempty_fraction = (c.strategy.uses_arguments()).then(|| {
+        // Every taker computes the same framework when arguments are exchanged; the mean
+        // over takers also covers the local exchange, where views may differ.
+        let (nonempty, decisions) = inputs.takers.iter().fold((0u64, 0u64), |(a, b), t| {
+            (a + t.counters.grounded_nonempty, b + t.counters.decisions)
+        });
+        if decisions == 0 { 0.0 } else { nonempty as f64 / decisions as f64 }
+    });
+    RunSummary {
+        takers: c.takers,
+        strategy: c.strategy.name().into(),
+        transport: c.transport.name().into(),
+        exchange: c.exchange.name().into(),
+        observation: c.observation.as_str().into(),
+        seed: c.seed,
+        realtime: c.realtime,
+        simulated_hours: s.cycles as f64 / CYCLES_PER_HOUR as f64,
+        cycles: s.cycles,
+        episodes: inputs.episodes.episodes(),
+        decisions: s.decisions,
+        mean_episode_seconds: inputs.episodes.mean_seconds(),
+        final_mean_episode_seconds: inputs.episodes.final_mean_seconds(),
+        wall_seconds: inputs.wall_seconds,
+        cycles_per_second: if s.wall_seconds > 0.0 { s.cycles as f64 / s.wall_seconds } else { 0.0 },
+        grounded_nonempty_fraction,
+        agreement_violations: s.agreement_violations,
+        deadline_misses: s.deadline_misses,
+        rejected_messages: inputs.exchange.rejected.total(),
+        end_reasons: inputs.episodes.ends(),
+        messages: MessageSummary::new(inputs.exchange, s.decisions, c.takers),
+    }
+}
