@@ -5,7 +5,7 @@
 //! every loaded invariant is checked, so a damaged file is an error, never a panic.
 
 use crate::learner_config::LearnerConfig;
-use crate::sarsa::{Episode, Learner, Traces, trace_capacity};
+use crate::sarsa::{Episode, Learner};
 use crate::state_vector::VarKind;
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
@@ -42,7 +42,10 @@ struct Saved<'a> {
     kinds: &'a [VarKind],
     n_actions: usize,
     weights: &'a [f64],
-    traces: &'a [(u32, f64)],
+    ring: &'a [u32],
+    trace_values: &'a [f64],
+    newest: usize,
+    live: usize,
     rng: &'a Pcg64Mcg,
     episode: &'a Episode,
     tiles: &'a [u32],
@@ -54,7 +57,10 @@ struct Loaded {
     kinds: Vec<VarKind>,
     n_actions: usize,
     weights: Vec<f64>,
-    traces: Vec<(u32, f64)>,
+    ring: Vec<u32>,
+    trace_values: Vec<f64>,
+    newest: usize,
+    live: usize,
     rng: Pcg64Mcg,
     episode: Episode,
     tiles: Vec<u32>,
@@ -67,8 +73,11 @@ pub fn save(learner: &Learner, mut w: impl Write) -> Result<(), CheckpointError>
         config: &learner.config,
         kinds: &learner.kinds,
         n_actions: learner.n_actions,
-        weights: &learner.weights,
-        traces: &learner.traces.entries,
+        weights: learner.weights(),
+        ring: &learner.traces.ring,
+        trace_values: &learner.traces.value,
+        newest: learner.traces.newest,
+        live: learner.traces.live,
         rng: &learner.rng,
         episode: &learner.episode,
         tiles: &learner.tiles,
@@ -114,13 +123,28 @@ pub fn load(mut r: impl Read) -> Result<Learner, CheckpointError> {
     {
         return Err(invalid(format!("episode state {:?}", l.episode)));
     }
-    if l.traces.iter().any(|(_, e)| !(e.is_finite() && *e > 0.0)) {
+    let t = &mut learner.traces;
+    if l.ring.len() != t.ring.len() || l.trace_values.len() != t.value.len() {
+        return Err(invalid("trace ring does not fit the configuration".into()));
+    }
+    if l.newest >= t.value.len() || l.live > t.value.len() {
+        return Err(invalid(format!("trace generations {} of {}", l.live, t.value.len())));
+    }
+    t.ring = l.ring;
+    t.value = l.trace_values;
+    t.newest = l.newest;
+    t.live = l.live;
+    let trash = t.trash();
+    if t.ring.iter().any(|&w| w > trash) {
+        return Err(invalid("a trace outside the table".into()));
+    }
+    if (0..t.live).any(|age| !(t.value[t.slot(age)].is_finite() && t.value[t.slot(age)] > 0.0)) {
         return Err(invalid("a trace that is not a positive number".into()));
     }
-    let capacity = trace_capacity(&l.config, learner.tiles.len(), l.weights.len());
-    learner.traces = Traces::from_entries(l.weights.len(), capacity, l.traces)
-        .ok_or_else(|| invalid("a trace outside the table or repeated".into()))?;
-    learner.weights = l.weights;
+    if !t.reindex() {
+        return Err(invalid("a weight with two live traces".into()));
+    }
+    learner.weights[..l.weights.len()].copy_from_slice(&l.weights);
     learner.episode = l.episode;
     learner.tiles = l.tiles;
     Ok(learner)
@@ -168,10 +192,6 @@ mod tests {
             *v = ((i * 31 + k * 17) % 97) as f64 * 0.41;
         }
         s
-    }
-
-    pub(super) fn drive_pub(l: &mut Learner, from: usize, to: usize) {
-        drive(l, from, to)
     }
 
     fn drive(l: &mut Learner, from: usize, to: usize) {
@@ -226,19 +246,5 @@ mod tests {
         }
         let missing = Path::new("/nonexistent/dir/x.ckpt");
         assert!(load_file(missing).unwrap_err().to_string().contains("/nonexistent/dir/x.ckpt"));
-    }
-}
-#[cfg(test)]
-mod tmp_ref {
-    use super::*;
-    #[test]
-    fn tmp_print_reference() {
-        for bits in [12u32, 16] {
-            let config = LearnerConfig { epsilon: 0.2, table_bits: bits, lambda: 0.7, ..LearnerConfig::default() };
-            let mut l = Learner::takeaway(&config, 2, 42).unwrap();
-            tests::drive_pub(&mut l, 0, 3000);
-            let h = l.weights().iter().fold(0xcbf29ce484222325u64, |h, w| (h ^ w.to_bits()).wrapping_mul(0x100000001b3));
-            eprintln!("REF bits {bits} {h:016x} traces {}", l.live_traces());
-        }
     }
 }

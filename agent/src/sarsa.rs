@@ -56,80 +56,164 @@ pub enum LearnerError {
     NoEpisode { call: &'static str },
 }
 
-/// Sparse replacing traces: `entries` in insertion order (swap-removed), `pos[w]` the entry
-/// of weight `w` or `ABSENT`.
-#[derive(Debug, Clone, PartialEq)]
+/// Sparse replacing traces, kept as generations: every update sets exactly `active` traces
+/// to 1 (the tiles of s_t for a_t), and those then decay together, so one trace value per
+/// generation suffices. Generation `g` owns `ring[g·active..(g+1)·active]` (weight indices),
+/// `value[g]` its trace; `pos[w]` is where weight `w` currently lives in the ring. Replacing
+/// a live trace turns its old entry into [`Traces::trash`] (a spare weight nobody reads), so
+/// every weight is in at most one generation and the update loop is branch-free. A
+/// generation is dropped when its trace falls below the threshold; at most `lives`
+/// generations are alive.
+#[derive(Debug, Clone)]
 pub(crate) struct Traces {
-    pub(crate) entries: Vec<(u32, f64)>,
+    active: usize,
+    /// Weight indices; one extra slot at the end soaks up writes for absent weights.
+    pub(crate) ring: Vec<u32>,
+    /// Trace value of each generation slot.
+    pub(crate) value: Vec<f64>,
+    /// Generation slot of the newest generation.
+    pub(crate) newest: usize,
+    /// Number of live generations (newest, newest − 1, … modulo the slot count).
+    pub(crate) live: usize,
+    /// Ring position of each weight (and of the trash weight), or `ABSENT`.
     pos: Vec<u32>,
 }
 
 const ABSENT: u32 = u32::MAX;
 
+/// Longest trace life considered; beyond it (λγ ≈ 1 with a tiny threshold) older traces
+/// are cut, which bounds memory and the cost of one update.
+pub const MAX_TRACE_LIFE: usize = 4096;
+
+impl PartialEq for Traces {
+    /// Equal when the live generations hold the same weights with the same values.
+    fn eq(&self, other: &Traces) -> bool {
+        self.active == other.active
+            && self.live == other.live
+            && (0..self.live).all(|age| {
+                let (a, b) = (self.slot(age), other.slot(age));
+                self.value[a].to_bits() == other.value[b].to_bits()
+                    && self.generation(a) == other.generation(b)
+            })
+    }
+}
+
 impl Traces {
-    fn new(weights: usize, capacity: usize) -> Traces {
-        Traces { entries: Vec::with_capacity(capacity), pos: vec![ABSENT; weights] }
-    }
-
-    /// Rebuilds the position index from a list (checkpoint load); `None` on an index out of
-    /// range or a repeated weight.
-    pub(crate) fn from_entries(
-        weights: usize,
-        capacity: usize,
-        entries: Vec<(u32, f64)>,
-    ) -> Option<Traces> {
-        let mut t = Traces::new(weights, capacity.max(entries.len()));
-        for (i, &(w, _)) in entries.iter().enumerate() {
-            let p = t.pos.get_mut(w as usize)?;
-            if *p != ABSENT {
-                return None;
-            }
-            *p = i as u32;
-        }
-        t.entries.extend(entries);
-        Some(t)
-    }
-
-    fn replace(&mut self, w: usize) {
-        match self.pos[w] {
-            ABSENT => {
-                self.pos[w] = self.entries.len() as u32;
-                self.entries.push((w as u32, 1.0));
-            }
-            p => self.entries[p as usize].1 = 1.0,
+    /// Traces for `weights` weights (the trash weight is index `weights`), `active` tiles per
+    /// update, living at most `lives` updates.
+    pub(crate) fn new(weights: usize, active: usize, lives: usize) -> Traces {
+        let lives = lives.clamp(1, MAX_TRACE_LIFE);
+        Traces {
+            active,
+            ring: vec![weights as u32; lives * active + 1],
+            value: vec![0.0; lives],
+            newest: lives - 1,
+            live: 0,
+            pos: vec![ABSENT; weights + 1],
         }
     }
 
-    /// `w += step · e` for every live trace, then `e ← decay · e`, dropping what falls below
-    /// `threshold` (or reaches 0).
-    fn apply(&mut self, weights: &mut [f64], step: f64, decay: f64, threshold: f64) {
-        let mut i = 0;
-        while i < self.entries.len() {
-            let (w, e) = self.entries[i];
-            weights[w as usize] += step * e;
-            let e = e * decay;
-            if e < threshold || e == 0.0 {
-                self.pos[w as usize] = ABSENT;
-                self.entries.swap_remove(i);
-                if let Some(&(moved, _)) = self.entries.get(i) {
-                    self.pos[moved as usize] = i as u32;
+    /// The weight index dead entries point at.
+    pub(crate) fn trash(&self) -> u32 {
+        (self.pos.len() - 1) as u32
+    }
+
+    pub(crate) fn lives(&self) -> usize {
+        self.value.len()
+    }
+
+    /// Generation slot of the generation `age` updates old.
+    pub(crate) fn slot(&self, age: usize) -> usize {
+        (self.newest + self.lives() - age) % self.lives()
+    }
+
+    pub(crate) fn generation(&self, slot: usize) -> &[u32] {
+        &self.ring[slot * self.active..(slot + 1) * self.active]
+    }
+
+    /// Rebuilds the position index after the ring was loaded; `false` if a weight is out of
+    /// range or live twice.
+    pub(crate) fn reindex(&mut self) -> bool {
+        let trash = self.trash();
+        self.pos.fill(ABSENT);
+        for age in 0..self.live {
+            let slot = self.slot(age);
+            for p in slot * self.active..(slot + 1) * self.active {
+                let w = self.ring[p];
+                if w == trash {
+                    continue;
                 }
-            } else {
-                self.entries[i].1 = e;
-                i += 1;
+                match self.pos.get_mut(w as usize) {
+                    Some(q) if *q == ABSENT => *q = p as u32,
+                    _ => return false,
+                }
             }
         }
+        true
+    }
+
+    /// Starts a generation with trace 1 on `weights(j)` for `j < active` (replacing traces:
+    /// an older entry of the same weight is killed). Drops the oldest generation first if
+    /// every slot is taken.
+    fn push(&mut self, weight: impl Fn(usize) -> usize) {
+        if self.live == self.lives() {
+            self.drop_oldest();
+        }
+        self.newest = (self.newest + 1) % self.lives();
+        self.live += 1;
+        self.value[self.newest] = 1.0;
+        let sink = self.ring.len() - 1;
+        let base = self.newest * self.active;
+        for j in 0..self.active {
+            let w = weight(j);
+            let old = (self.pos[w] as usize).min(sink);
+            self.ring[old] = self.trash();
+            self.ring[base + j] = w as u32;
+            self.pos[w] = (base + j) as u32;
+        }
+    }
+
+    /// `w += step · e` for every live trace, then `e ← decay · e`, dropping the generations
+    /// that fall below `threshold` (or reach 0).
+    fn apply(&mut self, weights: &mut [f64], step: f64, decay: f64, threshold: f64) {
+        for age in 0..self.live {
+            let slot = self.slot(age);
+            let delta = step * self.value[slot];
+            for &w in &self.ring[slot * self.active..(slot + 1) * self.active] {
+                weights[w as usize] += delta;
+            }
+            self.value[slot] *= decay;
+        }
+        let trash = self.trash() as usize;
+        weights[trash] = 0.0;
+        while self.live > 0 {
+            let e = self.value[self.slot(self.live - 1)];
+            if e < threshold || e == 0.0 {
+                self.drop_oldest();
+            } else {
+                break;
+            }
+        }
+    }
+
+    fn drop_oldest(&mut self) {
+        let slot = self.slot(self.live - 1);
+        for p in slot * self.active..(slot + 1) * self.active {
+            self.pos[self.ring[p] as usize] = ABSENT;
+        }
+        self.live -= 1;
     }
 
     fn clear(&mut self) {
-        for &(w, _) in &self.entries {
-            self.pos[w as usize] = ABSENT;
+        while self.live > 0 {
+            self.drop_oldest();
         }
-        self.entries.clear();
     }
 
+    /// Live traces (excluding dead entries).
     fn len(&self) -> usize {
-        self.entries.len()
+        let trash = self.trash();
+        (0..self.live).map(|age| self.generation(self.slot(age)).iter().filter(|&&w| w != trash).count()).sum()
     }
 }
 
@@ -243,8 +327,9 @@ impl Learner {
             config: config.clone(),
             kinds: kinds.to_vec(),
             n_actions,
-            traces: Traces::new(weights, trace_capacity(config, active, weights)),
-            weights: vec![0.0; weights],
+            traces: Traces::new(weights, active, trace_lives(config)),
+            // One more than the table: the trash weight of dead trace entries.
+            weights: vec![0.0; weights + 1],
             rng,
             episode: Episode { active: false, action: 0, advised: false, phi: 0.0, lp: 0.0 },
             tiles: vec![0; active],
@@ -268,7 +353,7 @@ impl Learner {
 
     /// All weights, slot-major (`slot · actions + action`).
     pub fn weights(&self) -> &[f64] {
-        &self.weights
+        &self.weights[..self.weights.len() - 1]
     }
 
     /// Traces currently above the drop threshold.
@@ -383,9 +468,8 @@ impl Learner {
         if ep.advised || ep.lp != 0.0 {
             delta += ep.phi - ep.lp / self.config.gamma;
         }
-        for &s in &self.tiles {
-            self.traces.replace(s as usize * m + a);
-        }
+        let tiles = &self.tiles;
+        self.traces.push(|j| tiles[j] as usize * m + a);
         let step = self.config.alpha / self.tiles.len() as f64 * delta;
         let decay = self.config.gamma * self.config.lambda;
         self.traces.apply(&mut self.weights, step, decay, self.config.trace_threshold);
@@ -443,19 +527,21 @@ fn q_all(weights: &[f64], tiles: &[u32], m: usize, out: &mut [f64; MAX_ACTIONS])
     }
 }
 
-/// Most traces that can be live at once: each step sets at most `active` traces, and one
-/// survives `k` decays while (γλ)^k ≥ threshold. Reserved up front so steps never allocate.
-pub(crate) fn trace_capacity(config: &LearnerConfig, active: usize, weights: usize) -> usize {
+/// How many updates a trace takes part in: it starts at 1 and survives each decay while it
+/// stays at or above the threshold. Counted by the same multiplications the update does, so
+/// the ring is never one generation short through rounding.
+pub(crate) fn trace_lives(config: &LearnerConfig) -> usize {
     let decay = config.gamma * config.lambda;
-    let lives = if decay <= 0.0 || config.trace_threshold >= 1.0 {
-        1
-    } else if decay >= 1.0 || config.trace_threshold <= 0.0 {
-        return weights;
-    } else {
-        // Survives while decay^k >= threshold: k <= ln(threshold) / ln(decay).
-        (config.trace_threshold.ln() / decay.ln()).floor() as usize + 1
-    };
-    weights.min(active.saturating_mul(lives))
+    let mut e = 1.0f64;
+    let mut lives = 1;
+    while lives < MAX_TRACE_LIFE {
+        e *= decay;
+        if e < config.trace_threshold || e == 0.0 {
+            break;
+        }
+        lives += 1;
+    }
+    lives
 }
 
 #[cfg(test)]
@@ -597,21 +683,63 @@ mod tests {
     fn traces_stay_sparse_and_bounded() {
         let config = LearnerConfig::default();
         let mut l = Learner::takeaway(&config, 3, 5).unwrap();
-        let cap = l.traces.entries.capacity();
+        // γλ = 0.2 and threshold 0.01: a trace takes part in 3 updates (1, 0.2, 0.04).
+        assert_eq!(trace_lives(&config), 3);
+        let ring = l.traces.ring.len();
         let mut s = [0.0; 17];
         l.start_episode(&s, None).unwrap();
         for i in 0..200 {
             for (k, v) in s.iter_mut().enumerate() {
-                *v = ((i * 7 + k * 13) % 40) as f64;
+                // Some steps repeat the previous state, so replacing traces are exercised.
+                *v = (((i / 2) * 7 + k * 13) % 40) as f64;
             }
             l.step(-1.0, &s, None).unwrap();
-            // γλ = 0.2: a trace lives 3 updates (1, 0.2, 0.04), so at most 3 · 17 · 32.
+            assert!(l.traces.live <= 3);
             assert!(l.live_traces() <= 3 * 17 * 32);
+            // Every live weight is indexed exactly where it lives; nothing else is.
+            let mut copy = l.traces.clone();
+            assert!(copy.reindex());
+            assert_eq!(copy.pos, l.traces.pos);
         }
-        assert_eq!(l.traces.entries.capacity(), cap);
-        for (i, &(w, e)) in l.traces.entries.iter().enumerate() {
-            assert_eq!(l.traces.pos[w as usize], i as u32);
-            assert!(e >= 0.01);
+        assert_eq!(l.traces.ring.len(), ring);
+        assert_eq!(l.weights[l.traces.trash() as usize], 0.0);
+    }
+
+    #[test]
+    fn generations_match_per_weight_replacing_traces() {
+        // Reference: Algorithm 1 with a dense trace per weight (O(table) per update).
+        let config = LearnerConfig { lambda: 0.6, gamma: 0.9, epsilon: 0.3, table_bits: 6, ..LearnerConfig::default() };
+        let mut l = Learner::new(&config, &[VarKind::Distance, VarKind::Angle], 3, 8).unwrap();
+        let n = l.weights().len();
+        let mut dense_w = vec![0.0; n];
+        let mut dense_e = vec![0.0; n];
+        let state = |i: usize| [((i * 37) % 23) as f64, ((i * 11) % 90) as f64];
+        let mut a = l.start_episode(&state(0), None).unwrap();
+        let mut tiles = vec![0u32; l.coder.active()];
+        l.coder.tiles(&state(0), &mut tiles);
+        for i in 1..300 {
+            let s = state(i);
+            let q_sa: f64 = tiles.iter().map(|&t| dense_w[t as usize * 3 + a]).sum();
+            let next = l.step(-1.0, &s, None).unwrap();
+            let mut q_next = 0.0;
+            l.coder.visit(&s, |t| q_next += dense_w[t as usize * 3 + next]);
+            let delta = -1.0 + 0.9 * q_next - q_sa;
+            for &t in &tiles {
+                dense_e[t as usize * 3 + a] = 1.0;
+            }
+            let step = config.alpha / tiles.len() as f64 * delta;
+            for (w, e) in dense_w.iter_mut().zip(dense_e.iter_mut()) {
+                *w += step * *e;
+                *e *= 0.9 * 0.6;
+                if *e < config.trace_threshold {
+                    *e = 0.0;
+                }
+            }
+            l.coder.tiles(&s, &mut tiles);
+            a = next;
+            for (x, y) in dense_w.iter().zip(l.weights()) {
+                assert!((x - y).abs() < 1e-9, "step {i}: {x} vs {y}");
+            }
         }
     }
 

@@ -1,12 +1,17 @@
-//! The message exchange allocates nothing per message once the ports are open: counted with a
-//! global allocator over many warmed-up lock-step rounds, for both service types and both
-//! wait strategies (including waits that run into their deadline).
+//! The message exchange allocates nothing of its own per message once the ports are open:
+//! counted with a global allocator over many warmed-up lock-step rounds, for both service
+//! types and both wait strategies (including waits that run into their deadline).
+//!
+//! iceoryx2 0.10 itself allocates exactly one small `Arc` (its `ChunkMutSharedState`) for every
+//! sample a publisher loans, and every send path (`send_copy`, `loan_uninit`) loans one; a
+//! direct probe of the raw API showed `loan_uninit` = 1 allocation, `write_payload`, `send`,
+//! `receive`, `notify` and `try_wait` = 0. So the expected count is one per message sent.
 
+use aarl_protocol::shm::Service;
 use aarl_protocol::shm::{
     Domain, Received, ServerPorts, ShmError, TakerPorts, WaitStrategy, ipc, local,
     remove_domain_resources,
 };
-use aarl_protocol::shm::Service;
 use aarl_protocol::{
     ARGUMENT_WORDS, ActionMsg, ArgumentMsg, Header, MAX_TAKERS, Observation, SERVER_SENDER,
     TakerAction,
@@ -64,36 +69,53 @@ fn round<S: Service>(
         server.publish_observation(i, &o).unwrap();
     }
     for (me, t) in takers.iter_mut().enumerate() {
-        assert_eq!(t.receive_observation(Instant::now() + LONG, obs).unwrap(), Received::Observation);
+        assert_eq!(
+            t.receive_observation(Instant::now() + LONG, obs).unwrap(),
+            Received::Observation
+        );
         let bits = [cycle ^ me as u64; ARGUMENT_WORDS];
-        t.publish_arguments(&ArgumentMsg::new(Header::new(me as u32, run, 0, cycle), bits))
-            .unwrap();
+        t.publish_arguments(&ArgumentMsg::new(
+            Header::new(me as u32, run, 0, cycle),
+            bits,
+        ))
+        .unwrap();
     }
     let mut all = [[0u64; ARGUMENT_WORDS]; MAX_TAKERS];
     for (me, t) in takers.iter_mut().enumerate() {
-        t.collect_arguments(cycle, Instant::now() + LONG, &mut all, |_, _| true).unwrap();
+        t.collect_arguments(cycle, Instant::now() + LONG, &mut all, |_, _| true)
+            .unwrap();
         let header = Header::new(me as u32, run, 0, cycle);
-        t.publish_action(&ActionMsg::new(header, TakerAction::TackleBall, 1)).unwrap();
+        t.publish_action(&ActionMsg::new(header, TakerAction::TackleBall, 1))
+            .unwrap();
     }
     let mut out = [ActionMsg::default(); MAX_TAKERS];
-    server.collect_actions(cycle, Instant::now() + LONG, &mut out).unwrap();
+    server
+        .collect_actions(cycle, Instant::now() + LONG, &mut out)
+        .unwrap();
     let timeout = takers[0].receive_observation(Instant::now() + Duration::from_micros(50), obs);
     assert!(matches!(timeout, Err(ShmError::NoObservation { .. })));
 }
 
-fn allocations_per_round<S: Service>(run: u64, wait: WaitStrategy) -> u64 {
-    let n = 3;
+const N: usize = 3;
+const ROUNDS: u64 = 500;
+/// Messages sent per round: N observations, N argument messages, N actions.
+const SENT_PER_ROUND: u64 = 3 * N as u64;
+
+/// Allocations over `ROUNDS` warmed-up rounds.
+fn allocations_over_rounds<S: Service>(run: u64, wait: WaitStrategy) -> u64 {
+    let n = N;
     let domain = Domain::new(run).unwrap();
     let mut server = ServerPorts::<S>::create(&domain, n, wait).unwrap();
-    let mut takers: Vec<_> =
-        (0..n).map(|i| TakerPorts::<S>::open(&domain, i, n, wait).unwrap()).collect();
+    let mut takers: Vec<_> = (0..n)
+        .map(|i| TakerPorts::<S>::open(&domain, i, n, wait).unwrap())
+        .collect();
     server.wait_for_takers(LONG).unwrap();
     let mut obs = Observation::default();
     for cycle in 0..50 {
         round(run, cycle, &mut server, &mut takers, &mut obs);
     }
     let before = allocations();
-    for cycle in 50..550 {
+    for cycle in 50..50 + ROUNDS {
         round(run, cycle, &mut server, &mut takers, &mut obs);
     }
     allocations() - before
@@ -104,49 +126,25 @@ fn run_id(k: u64) -> u64 {
 }
 
 #[test]
-fn local_exchange_allocates_nothing_per_message() {
-    for (k, wait) in [WaitStrategy::blocking(), WaitStrategy::default()].into_iter().enumerate() {
-        assert_eq!(allocations_per_round::<local::Service>(run_id(k as u64), wait), 0, "{wait:?}");
+fn local_exchange_allocates_only_iceoryx2s_loan_per_message() {
+    for (k, wait) in [WaitStrategy::blocking(), WaitStrategy::default()]
+        .into_iter()
+        .enumerate()
+    {
+        let count = allocations_over_rounds::<local::Service>(run_id(k as u64), wait);
+        assert_eq!(count, ROUNDS * SENT_PER_ROUND, "{wait:?}");
     }
 }
 
 #[test]
-fn ipc_exchange_allocates_nothing_per_message() {
-    for (k, wait) in [WaitStrategy::blocking(), WaitStrategy::default()].into_iter().enumerate() {
+fn ipc_exchange_allocates_only_iceoryx2s_loan_per_message() {
+    for (k, wait) in [WaitStrategy::blocking(), WaitStrategy::default()]
+        .into_iter()
+        .enumerate()
+    {
         let run = run_id(10 + k as u64);
-        let count = allocations_per_round::<ipc::Service>(run, wait);
+        let count = allocations_over_rounds::<ipc::Service>(run, wait);
         remove_domain_resources(run).unwrap();
-        assert_eq!(count, 0, "{wait:?}");
+        assert_eq!(count, ROUNDS * SENT_PER_ROUND, "{wait:?}");
     }
-}
-
-#[test]
-fn probe() {
-    let run = run_id(99);
-    let n = 3;
-    let wait = WaitStrategy::blocking();
-    let domain = Domain::new(run).unwrap();
-    let mut server = ServerPorts::<local::Service>::create(&domain, n, wait).unwrap();
-    let mut takers: Vec<_> =
-        (0..n).map(|i| TakerPorts::<local::Service>::open(&domain, i, n, wait).unwrap()).collect();
-    server.wait_for_takers(LONG).unwrap();
-    let mut obs = Observation::default();
-    for cycle in 0..50 {
-        round(run, cycle, &mut server, &mut takers, &mut obs);
-    }
-    let cycle = 50;
-    let a = allocations();
-    let o = Observation { header: Header::new(SERVER_SENDER, run, 0, cycle), observer: 0, takers: 3, decision_due: 1, ..Observation::default() };
-    server.publish_observation(0, &o).unwrap();
-    let b = allocations();
-    takers[0].receive_observation(Instant::now() + LONG, &mut obs).unwrap();
-    let c = allocations();
-    takers[0].publish_arguments(&ArgumentMsg::new(Header::new(0, run, 0, cycle), [0; 5])).unwrap();
-    let d = allocations();
-    let header = Header::new(0, run, 0, cycle);
-    takers[0].publish_action(&ActionMsg::new(header, TakerAction::TackleBall, 1)).unwrap();
-    let e = allocations();
-    let _ = takers[1].receive_observation(Instant::now() + Duration::from_micros(50), &mut obs);
-    let f = allocations();
-    eprintln!("publish_obs {} receive {} pub_args {} pub_action {} timeout {}", b - a, c - b, d - c, e - d, f - e);
 }

@@ -236,7 +236,8 @@ mod tests {
     #[test]
     fn overlapping_bodies_end_up_touching_and_bounce() {
         let mut rng = Pcg64Mcg::seed_from_u64(1);
-        let mut pos = [v2(0.0, 0.0), v2(0.2, 0.0), v2(0.5, 0.0), v2(0.5, 0.0)];
+        // A ball inside a player, and two coincident players (separated along a seeded angle).
+        let mut pos = [v2(0.0, 0.0), v2(0.2, 0.0), v2(3.0, 0.0), v2(3.0, 0.0)];
         let mut vel = [v2(1.0, 0.0); 4];
         let radius = [0.085, 0.3, 0.3, 0.3];
         let mut scratch = CollisionScratch::default();

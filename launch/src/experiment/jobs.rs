@@ -162,8 +162,7 @@ pub fn run_all(program: &Path, jobs: &[Job], parallel: usize, resumed: usize, st
                     // to the experiment alone does not, so pass the stop on. A run takes a
                     // second signal as the same request.
                     for &(_, pid) in lock(running_ref).iter().flatten() {
-                        let pid = nix::unistd::Pid::from_raw(i32::try_from(pid).unwrap_or(i32::MAX));
-                        let _ = nix::sys::signal::kill(pid, nix::sys::signal::Signal::SIGTERM);
+                        terminate(pid);
                     }
                     forwarded = true;
                 }
@@ -278,6 +277,10 @@ fn run_one(program: &Path, job: &Job, stop: &AtomicBool, started: impl FnOnce(u3
         .spawn()
         .and_then(|mut child| {
             started(child.id());
+            if stop.load(Ordering::SeqCst) {
+                // The stop came between the check before this run and its start.
+                terminate(child.id());
+            }
             child.wait()
         });
     let (why, bad_input) = match status {
@@ -290,6 +293,13 @@ fn run_one(program: &Path, job: &Job, stop: &AtomicBool, started: impl FnOnce(u3
         Ok(s) => (describe(s), s.code() == Some(EXIT_BAD_INPUT)),
     };
     failed(format!("{why}{}", tail(&log_path)), bad_input)
+}
+
+/// Asks a run to stop the way Ctrl-C does (it shuts its processes down and exits 130).
+fn terminate(pid: u32) {
+    if let Ok(pid) = i32::try_from(pid) {
+        let _ = nix::sys::signal::kill(nix::unistd::Pid::from_raw(pid), nix::sys::signal::Signal::SIGTERM);
+    }
 }
 
 fn describe(status: std::process::ExitStatus) -> String {

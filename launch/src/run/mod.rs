@@ -256,7 +256,7 @@ fn new_run_id() -> u64 {
 }
 
 /// Grace for the cooperative stop before SIGTERM and SIGKILL.
-const STOP_GRACE: Duration = Duration::from_millis(1000);
+const STOP_GRACE: Duration = Duration::from_millis(500);
 
 fn run_shm(
     config: &RunConfig,

@@ -340,7 +340,10 @@ mod tests {
 
     #[test]
     fn record_round_trip_and_merge() {
-        let mut a = ExchangeStats { argument_messages_received: 6, ..ExchangeStats::default() };
+        let mut a = ExchangeStats {
+            argument_messages_received: 6,
+            ..ExchangeStats::default()
+        };
         a.rejected.count(RejectReason::Stale);
         for us in [10, 20, 30, 4000] {
             a.record_exchange(Duration::from_micros(us));
