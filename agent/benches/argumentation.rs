@@ -87,17 +87,22 @@ fn iccma_file(n: u32, m: usize, seed: u64) -> Vec<u8> {
 fn file_solver(c: &mut Criterion) {
     let bytes = iccma_file(200_000, 1_600_000, 1);
     // Left for timing the whole `aarl grounded` process (see the README); not committed.
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/iccma-200k-1.6M.af");
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/iccma-200k-1.6M.af");
     match std::fs::write(&path, &bytes) {
         Ok(()) => eprintln!("wrote {}", path.display()),
         Err(e) => eprintln!("could not write {}: {e}", path.display()),
     }
     let mut group = c.benchmark_group("iccma-200k-1.6M");
     group.sample_size(10);
-    group.bench_function("parse", |b| b.iter(|| Framework::parse(Format::Iccma, black_box(&bytes)).unwrap()));
+    group.bench_function("parse", |b| {
+        b.iter(|| Framework::parse(Format::Iccma, black_box(&bytes)).unwrap())
+    });
     let fw = Framework::parse(Format::Iccma, &bytes).unwrap();
     let mut solver = Grounded::new();
-    group.bench_function("grounded", |b| b.iter(|| black_box(solver.solve(black_box(&fw.af)).len())));
+    group.bench_function("grounded", |b| {
+        b.iter(|| black_box(solver.solve(black_box(&fw.af)).len()))
+    });
     group.bench_function("parse+grounded+answer", |b| {
         b.iter(|| {
             let fw = Framework::parse(Format::Iccma, black_box(&bytes)).unwrap();

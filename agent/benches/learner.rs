@@ -14,10 +14,11 @@ use std::hint::black_box;
 
 const N: usize = 3;
 
-fn scenes() -> Vec<Scene> {
+/// Independent random scenes: every decision lands on cold tiles (the worst case).
+fn random_scenes(count: usize) -> Vec<Scene> {
     let mut rng = Pcg64Mcg::seed_from_u64(9);
     let mut p = || [rng.random_range(-20.0..20.0), rng.random_range(-20.0..20.0)];
-    (0..64)
+    (0..count)
         .map(|_| {
             let keepers: Vec<_> = (0..=N).map(|_| p()).collect();
             let takers: Vec<_> = (0..N).map(|_| p()).collect();
@@ -26,10 +27,40 @@ fn scenes() -> Vec<Scene> {
         .collect()
 }
 
+/// Episodes of 40 decisions in which every player moves at most 1 m per cycle (5 m per
+/// decision), as in play: consecutive states share most of their tiles.
+fn trajectory_scenes(count: usize) -> Vec<Scene> {
+    let mut rng = Pcg64Mcg::seed_from_u64(10);
+    let mut players = [[0.0f64; 2]; 2 * N + 1];
+    let mut ball = 0;
+    (0..count)
+        .map(|i| {
+            if i % 40 == 0 {
+                for p in &mut players {
+                    *p = [rng.random_range(-20.0..20.0), rng.random_range(-20.0..20.0)];
+                }
+            }
+            for p in &mut players {
+                for c in p.iter_mut() {
+                    *c = (*c + rng.random_range(-5.0..5.0)).clamp(-20.0, 20.0);
+                }
+            }
+            if i % 8 == 0 {
+                ball = rng.random_range(0..=N);
+            }
+            let (keepers, takers) = players.split_at(N + 1);
+            Scene::new(keepers[ball], keepers, takers).unwrap()
+        })
+        .collect()
+}
+
 fn decision(c: &mut Criterion) {
-    let scenes = scenes();
-    let features: Vec<Features> = scenes.iter().map(Features::new).collect();
-    for bits in [16, 18] {
+    for (kind, bits, scenes) in [
+        ("random", 16, random_scenes(64)),
+        ("random", 18, random_scenes(64)),
+        ("trajectory", 16, trajectory_scenes(4_000)),
+    ] {
+        let features: Vec<Features> = scenes.iter().map(Features::new).collect();
         let config = LearnerConfig { table_bits: bits, ..LearnerConfig::default() };
         let mut learner = Learner::takeaway(&config, N, 1).unwrap();
         let mut shaping = ArgumentationShaping { c: 2.0 };
@@ -62,10 +93,9 @@ fn decision(c: &mut Criterion) {
         for _ in 0..10_000 {
             run(false);
         }
-        c.bench_function(&format!("decision_n3_bits{bits}"), |b| b.iter(|| black_box(run(false))));
-        c.bench_function(&format!("decision_n3_bits{bits}_with_features"), |b| {
-            b.iter(|| black_box(run(true)))
-        });
+        let name = format!("decision_n3_{kind}_bits{bits}");
+        c.bench_function(&name, |b| b.iter(|| black_box(run(false))));
+        c.bench_function(&format!("{name}_with_features"), |b| b.iter(|| black_box(run(true))));
     }
 }
 

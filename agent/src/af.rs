@@ -31,13 +31,24 @@ impl Af {
     /// Builds the CSR by a counting sort of the attacks `(from[k], to[k])`: two passes,
     /// no comparison sort. Duplicate attacks are kept (they do not change any extension).
     pub fn from_edges(len: usize, from: &[u32], to: &[u32]) -> Result<Af, OutOfRange> {
-        assert_eq!(from.len(), to.len(), "attack endpoint lists differ in length");
-        assert!(from.len() < u32::MAX as usize && len < u32::MAX as usize, "AF too large for u32");
+        assert_eq!(
+            from.len(),
+            to.len(),
+            "attack endpoint lists differ in length"
+        );
+        assert!(
+            from.len() < u32::MAX as usize && len < u32::MAX as usize,
+            "AF too large for u32"
+        );
         let mut offsets = vec![0u32; len + 1];
         let mut in_degree = vec![0u32; len];
         for (&a, &b) in from.iter().zip(to) {
             if a as usize >= len || b as usize >= len {
-                return Err(OutOfRange { from: a, to: b, len });
+                return Err(OutOfRange {
+                    from: a,
+                    to: b,
+                    len,
+                });
             }
             offsets[a as usize + 1] += 1;
             in_degree[b as usize] += 1;
@@ -52,7 +63,11 @@ impl Af {
             targets[*slot as usize] = b;
             *slot += 1;
         }
-        Ok(Af { offsets, targets, in_degree })
+        Ok(Af {
+            offsets,
+            targets,
+            in_degree,
+        })
     }
 
     pub fn len(&self) -> usize {
@@ -143,6 +158,8 @@ pub struct BitAf {
     attacks: Vec<ArgumentBits>,
     /// `attackers[b]`: the arguments attacking `b`.
     attackers: Vec<ArgumentBits>,
+    /// `0..len`, to mask what callers pass in.
+    members: ArgumentBits,
 }
 
 /// Scratch for [`BitAf::grounded`]: fixed-size, so solving allocates nothing.
@@ -154,7 +171,10 @@ pub struct BitScratch {
 
 impl Default for BitScratch {
     fn default() -> Self {
-        BitScratch { undefeated_attackers: [0; bitset::CAPACITY], queue: [0; bitset::CAPACITY] }
+        BitScratch {
+            undefeated_attackers: [0; bitset::CAPACITY],
+            queue: [0; bitset::CAPACITY],
+        }
     }
 }
 
@@ -162,7 +182,11 @@ impl BitAf {
     /// An AF over `0..len` without attacks; `len` is clamped to [`bitset::CAPACITY`].
     pub fn new(len: usize) -> BitAf {
         let len = len.min(bitset::CAPACITY);
-        BitAf { attacks: vec![bitset::EMPTY; len], attackers: vec![bitset::EMPTY; len] }
+        BitAf {
+            attacks: vec![bitset::EMPTY; len],
+            attackers: vec![bitset::EMPTY; len],
+            members: bitset::range(0, len),
+        }
     }
 
     pub fn len(&self) -> usize {
@@ -193,7 +217,7 @@ impl BitAf {
     /// The grounded extension of the sub-framework induced by `present` (arguments outside
     /// the framework are ignored).
     pub fn grounded(&self, present: &ArgumentBits, scratch: &mut BitScratch) -> ArgumentBits {
-        let present = bitset::and(present, &bitset::range(0, self.len()));
+        let present = bitset::and(present, &self.members);
         let mut inside = bitset::EMPTY;
         let mut out = bitset::EMPTY;
         let mut tail = 0;
@@ -261,7 +285,11 @@ mod tests {
         let from: Vec<u32> = attacks.iter().map(|e| e.0 as u32).collect();
         let to: Vec<u32> = attacks.iter().map(|e| e.1 as u32).collect();
         let af = Af::from_edges(len, &from, &to).unwrap();
-        Grounded::new().solve(&af).iter().map(|l| *l == Label::In).collect()
+        Grounded::new()
+            .solve(&af)
+            .iter()
+            .map(|l| *l == Label::In)
+            .collect()
     }
 
     fn bit_extension(len: usize, attacks: &[(usize, usize)], present: &[bool]) -> Vec<bool> {
@@ -287,7 +315,10 @@ mod tests {
     #[test]
     fn shapes() {
         // Chain 0 -> 1 -> 2 -> 3: 0 and 2 in.
-        assert_eq!(csr_extension(4, &[(0, 1), (1, 2), (2, 3)]), vec![true, false, true, false]);
+        assert_eq!(
+            csr_extension(4, &[(0, 1), (1, 2), (2, 3)]),
+            vec![true, false, true, false]
+        );
         // Self-attack 0, which attacks 1: nothing decided.
         assert_eq!(csr_extension(2, &[(0, 0), (0, 1)]), vec![false, false]);
         // Odd cycle plus an unattacked argument attacking into it.
@@ -305,8 +336,9 @@ mod tests {
             // and odd/even cycles occur often; attacks only within blocks give disconnected
             // parts.
             let shaped = (0..n, 1usize..12, any::<bool>()).prop_map(move |(start, len, close)| {
-                let mut e: Vec<(usize, usize)> =
-                    (0..len).map(|k| ((start + k) % n, (start + k + 1) % n)).collect();
+                let mut e: Vec<(usize, usize)> = (0..len)
+                    .map(|k| ((start + k) % n, (start + k + 1) % n))
+                    .collect();
                 if close {
                     e.push(((start + len) % n, start));
                 }

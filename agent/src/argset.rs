@@ -79,9 +79,16 @@ pub struct ArgumentSet {
 #[derive(Debug, thiserror::Error)]
 pub enum ArgSetError {
     #[error("{file}: {source}")]
-    Io { file: String, source: std::io::Error },
+    Io {
+        file: String,
+        source: std::io::Error,
+    },
     #[error("{file}:{line}: {reason}")]
-    Invalid { file: String, line: usize, reason: String },
+    Invalid {
+        file: String,
+        line: usize,
+        reason: String,
+    },
 }
 
 #[derive(Debug, Deserialize)]
@@ -128,7 +135,10 @@ impl ArgumentSet {
 
     pub fn from_file(path: &Path) -> Result<ArgumentSet, ArgSetError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ArgSetError::Io { file: file.clone(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| ArgSetError::Io {
+            file: file.clone(),
+            source,
+        })?;
         ArgumentSet::from_toml_str(&text, &file)
     }
 
@@ -139,9 +149,13 @@ impl ArgumentSet {
             line: span.map_or(1, |s| line_of(text, s.start)),
             reason,
         };
-        let raw: RawSet = toml::from_str(text).map_err(|e| fail(e.span(), e.message().trim().to_string()))?;
+        let raw: RawSet =
+            toml::from_str(text).map_err(|e| fail(e.span(), e.message().trim().to_string()))?;
         if raw.argument.is_empty() {
-            return Err(fail(None, "no [[argument]] given; an argument set needs at least one".into()));
+            return Err(fail(
+                None,
+                "no [[argument]] given; an argument set needs at least one".into(),
+            ));
         }
 
         let mut values: Vec<String> = Vec::new();
@@ -164,11 +178,16 @@ impl ArgumentSet {
             if !valid_name {
                 return Err(fail(
                     Some(arg.name.span()),
-                    format!("argument name {name:?} must be a letter followed by letters, digits or _"),
+                    format!(
+                        "argument name {name:?} must be a letter followed by letters, digits or _"
+                    ),
                 ));
             }
             if let Some(first) = names.insert(name.clone(), line_of(text, span.start)) {
-                return Err(fail(Some(arg.name.span()), format!("argument name {name:?} already used on line {first}")));
+                return Err(fail(
+                    Some(arg.name.span()),
+                    format!("argument name {name:?} already used on line {first}"),
+                ));
             }
             let action = match arg.action.get_ref().as_str() {
                 "tackle" => ActionKind::Tackle,
@@ -180,11 +199,15 @@ impl ArgumentSet {
                     ));
                 }
             };
-            let premise = premise(arg).map_err(|(s, reason)| fail(Some(s.unwrap_or(span.clone())), reason))?;
+            let premise = premise(arg)
+                .map_err(|(s, reason)| fail(Some(s.unwrap_or(span.clone())), reason))?;
             if premise.needs_keeper() && action == ActionKind::Tackle {
                 return Err(fail(
                     Some(arg.premise.span()),
-                    format!("premise {:?} refers to a keeper K_p: use action = \"mark\"", arg.premise.get_ref()),
+                    format!(
+                        "premise {:?} refers to a keeper K_p: use action = \"mark\"",
+                        arg.premise.get_ref()
+                    ),
                 ));
             }
             per_taker_at_8 += match action {
@@ -201,7 +224,12 @@ impl ArgumentSet {
                 ));
             }
             let value = arg.value.as_ref().map(|v| value_id(v.get_ref()));
-            schemes.push(Scheme { name: name.clone(), action, premise, value });
+            schemes.push(Scheme {
+                name: name.clone(),
+                action,
+                premise,
+                value,
+            });
         }
         let promoted = values.len();
 
@@ -210,7 +238,10 @@ impl ArgumentSet {
         if let Some(vals) = &raw.values {
             let known = |v: &Spanned<String>| match values.iter().position(|n| n == v.get_ref()) {
                 Some(i) if i < promoted => Ok(i),
-                _ => Err(fail(Some(v.span()), format!("value {:?} is promoted by no argument", v.get_ref()))),
+                _ => Err(fail(
+                    Some(v.span()),
+                    format!("value {:?} is promoted by no argument", v.get_ref()),
+                )),
             };
             let mut tier_of: Vec<Option<usize>> = vec![None; promoted];
             let mut tiers: Vec<Vec<usize>> = Vec::new();
@@ -237,7 +268,10 @@ impl ArgumentSet {
             }
             for pair in vals.get_ref().prefer.iter().flatten() {
                 let [a, b] = pair.get_ref().as_slice() else {
-                    return Err(fail(Some(pair.span()), "a preference is a pair [\"preferred\", \"less preferred\"]".into()));
+                    return Err(fail(
+                        Some(pair.span()),
+                        "a preference is a pair [\"preferred\", \"less preferred\"]".into(),
+                    ));
                 };
                 pairs.push((known(a)?, known(b)?));
                 pair_spans.push(pair.span());
@@ -247,13 +281,19 @@ impl ArgumentSet {
             let (a, b) = pairs[e.pair];
             fail(
                 Some(pair_spans[e.pair].clone()),
-                format!("preference cycle: {:?} > {:?} but {:?} is also preferred to {:?}", values[a], values[b], values[b], values[a]),
+                format!(
+                    "preference cycle: {:?} > {:?} but {:?} is also preferred to {:?}",
+                    values[a], values[b], values[b], values[a]
+                ),
             )
         })?;
 
         let c = match &raw.c {
             Some(c) if !(c.get_ref().is_finite() && *c.get_ref() > 0.0) => {
-                return Err(fail(Some(c.span()), format!("c = {} must be a positive number", c.get_ref())));
+                return Err(fail(
+                    Some(c.span()),
+                    format!("c = {} must be a positive number", c.get_ref()),
+                ));
             }
             Some(c) => *c.get_ref(),
             None => crate::potential::DEFAULT_C,
@@ -280,25 +320,47 @@ fn premise(arg: &RawArgument) -> Result<Premise, (Option<Range<usize>>, String)>
     let angle = |required: bool| -> Result<f64, (Option<Range<usize>>, String)> {
         match (&arg.min_angle_deg, required) {
             (Some(a), true) if (0.0..=180.0).contains(a.get_ref()) => Ok(*a.get_ref()),
-            (Some(a), true) => Err((Some(a.span()), format!("min_angle_deg = {} must be within 0 to 180", a.get_ref()))),
-            (None, true) => Err((Some(arg.premise.span()), format!("premise {kind:?} needs min_angle_deg"))),
-            (Some(a), false) => Err((Some(a.span()), format!("premise {kind:?} takes no min_angle_deg"))),
+            (Some(a), true) => Err((
+                Some(a.span()),
+                format!("min_angle_deg = {} must be within 0 to 180", a.get_ref()),
+            )),
+            (None, true) => Err((
+                Some(arg.premise.span()),
+                format!("premise {kind:?} needs min_angle_deg"),
+            )),
+            (Some(a), false) => Err((
+                Some(a.span()),
+                format!("premise {kind:?} takes no min_angle_deg"),
+            )),
             (None, false) => Ok(0.0),
         }
     };
     let distance = |required: bool| -> Result<f64, (Option<Range<usize>>, String)> {
         match (&arg.min_distance_m, required) {
             (Some(d), true) if d.get_ref().is_finite() && *d.get_ref() >= 0.0 => Ok(*d.get_ref()),
-            (Some(d), true) => Err((Some(d.span()), format!("min_distance_m = {} must be a distance >= 0", d.get_ref()))),
-            (None, true) => Err((Some(arg.premise.span()), format!("premise {kind:?} needs min_distance_m"))),
-            (Some(d), false) => Err((Some(d.span()), format!("premise {kind:?} takes no min_distance_m"))),
+            (Some(d), true) => Err((
+                Some(d.span()),
+                format!("min_distance_m = {} must be a distance >= 0", d.get_ref()),
+            )),
+            (None, true) => Err((
+                Some(arg.premise.span()),
+                format!("premise {kind:?} needs min_distance_m"),
+            )),
+            (Some(d), false) => Err((
+                Some(d.span()),
+                format!("premise {kind:?} takes no min_distance_m"),
+            )),
             (None, false) => Ok(0.0),
         }
     };
     let premise = match kind {
         "closest_to_holder" => Premise::ClosestToHolder,
-        "keeper_open" => Premise::KeeperOpen { min_angle_deg: angle(true)? },
-        "keeper_far" => Premise::KeeperFar { min_distance_m: distance(true)? },
+        "keeper_open" => Premise::KeeperOpen {
+            min_angle_deg: angle(true)?,
+        },
+        "keeper_far" => Premise::KeeperFar {
+            min_distance_m: distance(true)?,
+        },
         "smallest_angle" => Premise::SmallestAngle,
         "closest_to_keeper" => Premise::ClosestToKeeper,
         other => {
@@ -324,7 +386,11 @@ fn premise(arg: &RawArgument) -> Result<Premise, (Option<Range<usize>>, String)>
 /// 1-based line of a byte offset.
 fn line_of(text: &str, offset: usize) -> usize {
     let end = offset.min(text.len());
-    text.as_bytes()[..end].iter().filter(|&&b| b == b'\n').count() + 1
+    text.as_bytes()[..end]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
 }
 
 #[cfg(test)]
@@ -336,8 +402,18 @@ mod tests {
         let set = ArgumentSet::builtin();
         let names: Vec<&str> = set.schemes.iter().map(|s| s.name.as_str()).collect();
         assert_eq!(names, ["TK", "O", "F", "A", "C"]);
-        assert_eq!(set.schemes[1].premise, Premise::KeeperOpen { min_angle_deg: 15.0 });
-        assert_eq!(set.schemes[2].premise, Premise::KeeperFar { min_distance_m: 10.0 });
+        assert_eq!(
+            set.schemes[1].premise,
+            Premise::KeeperOpen {
+                min_angle_deg: 15.0
+            }
+        );
+        assert_eq!(
+            set.schemes[2].premise,
+            Premise::KeeperFar {
+                min_distance_m: 10.0
+            }
+        );
         assert_eq!(set.c, 2.0);
         let v = |n: &str| set.value_id(n).unwrap();
         let aud = &set.audience;
@@ -365,13 +441,20 @@ prefer = [["VT", "VO"]]
 "#;
 
     fn error_of(text: &str) -> String {
-        ArgumentSet::from_toml_str(text, "bad.toml").unwrap_err().to_string()
+        ArgumentSet::from_toml_str(text, "bad.toml")
+            .unwrap_err()
+            .to_string()
     }
 
     #[test]
     fn pairs_integers_and_default_c() {
         let set = ArgumentSet::from_toml_str(GOOD, "good.toml").unwrap();
-        assert_eq!(set.schemes[1].premise, Premise::KeeperOpen { min_angle_deg: 20.0 });
+        assert_eq!(
+            set.schemes[1].premise,
+            Premise::KeeperOpen {
+                min_angle_deg: 20.0
+            }
+        );
         assert_eq!(set.c, 2.0);
         assert!(set.audience.prefers(0, 1));
     }
@@ -379,29 +462,91 @@ prefer = [["VT", "VO"]]
     #[test]
     fn bad_inputs_name_file_and_line() {
         let cases: &[(&str, &str, &str)] = &[
-            ("TK\"", "\"tackle\"", "bad.toml:3:"),            // unterminated string: TOML syntax
-            ("\"tackle\"", "\"run\"", "bad.toml:4: unknown action \"run\""),
-            ("\"closest_to_holder\"", "\"nearest\"", "bad.toml:5: unknown premise \"nearest\""),
-            ("min_angle_deg = 20", "", "bad.toml:11: premise \"keeper_open\" needs min_angle_deg"),
-            ("min_angle_deg = 20", "min_angle_deg = 200", "bad.toml:12: min_angle_deg = 200"),
-            ("min_angle_deg = 20", "min_angle_deg = 20\nmin_distance_m = 3", "takes no min_distance_m"),
-            ("min_angle_deg = 20", "min_angle_deg = 20\nthreshold = 3", "bad.toml:13: unknown field `threshold`"),
-            ("name = \"O\"", "name = \"TK\"", "bad.toml:9: argument name \"TK\" already used on line 2"),
-            ("name = \"O\"", "name = \"O(2)\"", "bad.toml:9: argument name \"O(2)\""),
-            ("[[\"VT\", \"VO\"]]", "[[\"VT\", \"VX\"]]", "bad.toml:16: value \"VX\" is promoted by no argument"),
-            ("[[\"VT\", \"VO\"]]", "[[\"VT\", \"VO\"], [\"VO\", \"VT\"]]", "bad.toml:16: preference cycle"),
-            ("[[\"VT\", \"VO\"]]", "[[\"VT\", \"VO\", \"VT\"]]", "bad.toml:16: a preference is a pair"),
-            ("prefer = [[\"VT\", \"VO\"]]", "tiers = [[\"VT\"], [\"VO\", \"VT\"]]", "already in tier 1"),
-            ("action = \"tackle\"", "action = \"tackle\"\nc = 0", "unknown field `c`"),
+            ("TK\"", "\"tackle\"", "bad.toml:3:"), // unterminated string: TOML syntax
+            (
+                "\"tackle\"",
+                "\"run\"",
+                "bad.toml:4: unknown action \"run\"",
+            ),
+            (
+                "\"closest_to_holder\"",
+                "\"nearest\"",
+                "bad.toml:5: unknown premise \"nearest\"",
+            ),
+            (
+                "min_angle_deg = 20",
+                "",
+                "bad.toml:11: premise \"keeper_open\" needs min_angle_deg",
+            ),
+            (
+                "min_angle_deg = 20",
+                "min_angle_deg = 200",
+                "bad.toml:12: min_angle_deg = 200",
+            ),
+            (
+                "min_angle_deg = 20",
+                "min_angle_deg = 20\nmin_distance_m = 3",
+                "takes no min_distance_m",
+            ),
+            (
+                "min_angle_deg = 20",
+                "min_angle_deg = 20\nthreshold = 3",
+                "bad.toml:13: unknown field `threshold`",
+            ),
+            (
+                "name = \"O\"",
+                "name = \"TK\"",
+                "bad.toml:9: argument name \"TK\" already used on line 2",
+            ),
+            (
+                "name = \"O\"",
+                "name = \"O(2)\"",
+                "bad.toml:9: argument name \"O(2)\"",
+            ),
+            (
+                "[[\"VT\", \"VO\"]]",
+                "[[\"VT\", \"VX\"]]",
+                "bad.toml:16: value \"VX\" is promoted by no argument",
+            ),
+            (
+                "[[\"VT\", \"VO\"]]",
+                "[[\"VT\", \"VO\"], [\"VO\", \"VT\"]]",
+                "bad.toml:16: preference cycle",
+            ),
+            (
+                "[[\"VT\", \"VO\"]]",
+                "[[\"VT\", \"VO\", \"VT\"]]",
+                "bad.toml:16: a preference is a pair",
+            ),
+            (
+                "prefer = [[\"VT\", \"VO\"]]",
+                "tiers = [[\"VT\"], [\"VO\", \"VT\"]]",
+                "already in tier 1",
+            ),
+            (
+                "action = \"tackle\"",
+                "action = \"tackle\"\nc = 0",
+                "unknown field `c`",
+            ),
             ("\"keeper_open\"", "\"keeper_far\"", "needs min_distance_m"),
-            ("\"closest_to_holder\"", "\"closest_to_keeper\"", "bad.toml:5: premise \"closest_to_keeper\" refers to a keeper"),
+            (
+                "\"closest_to_holder\"",
+                "\"closest_to_keeper\"",
+                "bad.toml:5: premise \"closest_to_keeper\" refers to a keeper",
+            ),
         ];
         for (from, to, expected) in cases {
             let text = GOOD.replacen(from, to, 1);
             let err = error_of(&text);
-            assert!(err.contains(expected), "{from} -> {to}: got {err:?}, expected {expected:?}");
+            assert!(
+                err.contains(expected),
+                "{from} -> {to}: got {err:?}, expected {expected:?}"
+            );
         }
-        assert!(error_of(&format!("c = -1\n{GOOD}")).starts_with("bad.toml:1: c = -1 must be a positive"));
+        assert!(
+            error_of(&format!("c = -1\n{GOOD}"))
+                .starts_with("bad.toml:1: c = -1 must be a positive")
+        );
         assert!(error_of("name = \"x\"\n").contains("no [[argument]]"));
         assert!(error_of("").contains("no [[argument]]"));
         let many = GOOD.replace("[values]\nprefer = [[\"VT\", \"VO\"]]", "")
@@ -415,7 +560,10 @@ prefer = [["VT", "VO"]]
 
     #[test]
     fn tiers_and_pairs_combine_and_cycles_across_them_fail() {
-        let text = GOOD.replace("prefer = [[\"VT\", \"VO\"]]", "tiers = [[\"VO\"], [\"VT\"]]\nprefer = [[\"VT\", \"VO\"]]");
+        let text = GOOD.replace(
+            "prefer = [[\"VT\", \"VO\"]]",
+            "tiers = [[\"VO\"], [\"VT\"]]\nprefer = [[\"VT\", \"VO\"]]",
+        );
         assert!(error_of(&text).contains("preference cycle"));
     }
 }

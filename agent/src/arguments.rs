@@ -56,14 +56,21 @@ pub struct Candidates {
 
 impl Candidates {
     /// Expands every scheme of `set` for `takers` takers. The argument-set loader bounds the
-    /// schemes so that `takers * per_taker` fits [`bitset::CAPACITY`] for up to 8 takers.
+    /// schemes so that the candidates fit [`bitset::CAPACITY`] for up to 8 takers; the
+    /// engine checks it again.
     pub fn new(set: &ArgumentSet, takers: usize) -> Candidates {
         let mut list = Vec::new();
         let mut labels = Vec::new();
         for taker in 0..takers {
             for (scheme, s) in set.schemes.iter().enumerate() {
                 let mut push = |action: TakerAction, label: String| {
-                    list.push(Candidate { taker, scheme, action, premise: s.premise, value: s.value });
+                    list.push(Candidate {
+                        taker,
+                        scheme,
+                        action,
+                        premise: s.premise,
+                        value: s.value,
+                    });
                     labels.push(label);
                 };
                 match s.action {
@@ -77,9 +84,12 @@ impl Candidates {
             }
         }
         let per_taker = list.len() / takers.max(1);
-        list.truncate(bitset::CAPACITY);
-        labels.truncate(bitset::CAPACITY);
-        Candidates { takers, per_taker, list, labels }
+        Candidates {
+            takers,
+            per_taker,
+            list,
+            labels,
+        }
     }
 
     pub fn takers(&self) -> usize {
@@ -127,7 +137,10 @@ impl Candidates {
         if taker >= self.takers {
             return bitset::EMPTY;
         }
-        bitset::range(taker * self.per_taker, ((taker + 1) * self.per_taker).min(self.len()))
+        bitset::range(
+            taker * self.per_taker,
+            ((taker + 1) * self.per_taker).min(self.len()),
+        )
     }
 
     /// `Arg_i`: the candidates of `taker` whose premises hold in `f`.
@@ -164,7 +177,12 @@ mod tests {
         }
         let c = Candidates::new(&set, 2);
         let labels: Vec<&str> = (0..9).map(|i| c.label(i)).collect();
-        assert_eq!(labels, ["TK", "O(2)", "O(3)", "F(2)", "F(3)", "A(2)", "A(3)", "C(2)", "C(3)"]);
+        assert_eq!(
+            labels,
+            [
+                "TK", "O(2)", "O(3)", "F(2)", "F(3)", "A(2)", "A(3)", "C(2)", "C(3)"
+            ]
+        );
         assert_eq!(c.qualified_name(9 + 8), "T2:C(3)");
         assert_eq!(c.find(1, "C(3)"), Some(17));
         assert_eq!(c.find(1, "X(3)"), None);

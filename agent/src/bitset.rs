@@ -8,8 +8,11 @@ pub const CAPACITY: usize = ARGUMENT_WORDS * 64;
 
 pub const EMPTY: ArgumentBits = [0; ARGUMENT_WORDS];
 
+/// Adds `i`; an index beyond [`CAPACITY`] is ignored.
 pub fn insert(bits: &mut ArgumentBits, i: usize) {
-    bits[i / 64] |= 1 << (i % 64);
+    if let Some(w) = bits.get_mut(i / 64) {
+        *w |= 1 << (i % 64);
+    }
 }
 
 pub fn contains(bits: &ArgumentBits, i: usize) -> bool {
@@ -83,7 +86,10 @@ mod tests {
         for i in [0, 5, 63, 64, 200, CAPACITY - 1] {
             insert(&mut b, i);
         }
-        assert_eq!(iter(&b).collect::<Vec<_>>(), vec![0, 5, 63, 64, 200, CAPACITY - 1]);
+        assert_eq!(
+            iter(&b).collect::<Vec<_>>(),
+            vec![0, 5, 63, 64, 200, CAPACITY - 1]
+        );
         assert_eq!(count(&b), 6);
         assert!(contains(&b, 64) && !contains(&b, 65) && !contains(&b, CAPACITY));
         assert_eq!(count(&range(3, 70)), 67);

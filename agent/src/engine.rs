@@ -15,6 +15,11 @@ use aarl_protocol::{ArgumentBits, MAX_TAKERS, TakerAction};
 pub enum EngineError {
     #[error("{got} takers; 1 to {MAX_TAKERS} are supported")]
     Takers { got: usize },
+    #[error(
+        "{count} candidate arguments; at most {} fit the argument bitset",
+        bitset::CAPACITY
+    )]
+    TooManyCandidates { count: usize },
     #[error("argument bits from taker {sender} name candidate {index}, outside its block")]
     OutsideBlock { sender: usize, index: usize },
     #[error("argument bits from taker {sender}, but there are {takers} takers")]
@@ -81,6 +86,11 @@ impl Engine {
             return Err(EngineError::Takers { got: takers });
         }
         let candidates = Candidates::new(set, takers);
+        if candidates.len() > bitset::CAPACITY {
+            return Err(EngineError::TooManyCandidates {
+                count: candidates.len(),
+            });
+        }
         let attacks = scaf::attacks(&candidates);
         let defeats = scaf::defeats(&candidates, &attacks, &set.audience);
         let blocks = std::array::from_fn(|t| candidates.block(t));
@@ -92,7 +102,12 @@ impl Engine {
             blocks,
             all,
             scratch: BitScratch::default(),
-            decision: Decision { takers, c: set.c, grounded: bitset::EMPTY, recommended: [None; MAX_TAKERS] },
+            decision: Decision {
+                takers,
+                c: set.c,
+                grounded: bitset::EMPTY,
+                recommended: [None; MAX_TAKERS],
+            },
         })
     }
 
@@ -122,13 +137,18 @@ impl Engine {
 
     /// Every taker's applicable arguments as one observer computes them (`--exchange local`).
     pub fn applicable_all(&self, f: &Features) -> ArgumentBits {
-        (0..self.takers()).fold(bitset::EMPTY, |acc, t| bitset::or(&acc, &self.applicable(f, t)))
+        (0..self.takers()).fold(bitset::EMPTY, |acc, t| {
+            bitset::or(&acc, &self.applicable(f, t))
+        })
     }
 
     /// Checks a teammate's message: every bit must lie in the sender's block.
     pub fn check_bits(&self, sender: usize, bits: &ArgumentBits) -> Result<(), EngineError> {
         if sender >= self.takers() {
-            return Err(EngineError::UnknownSender { sender, takers: self.takers() });
+            return Err(EngineError::UnknownSender {
+                sender,
+                takers: self.takers(),
+            });
         }
         let stray = bitset::and_not(bits, &self.blocks[sender]);
         match bitset::iter(&stray).next() {
@@ -171,12 +191,44 @@ mod tests {
         let mut bits = bitset::EMPTY;
         bitset::insert(&mut bits, 3);
         assert_eq!(engine.check_bits(0, &bits), Ok(()));
-        assert_eq!(engine.check_bits(1, &bits), Err(EngineError::OutsideBlock { sender: 1, index: 3 }));
+        assert_eq!(
+            engine.check_bits(1, &bits),
+            Err(EngineError::OutsideBlock {
+                sender: 1,
+                index: 3
+            })
+        );
         bitset::insert(&mut bits, 18);
-        assert_eq!(engine.check_bits(0, &bits), Err(EngineError::OutsideBlock { sender: 0, index: 18 }));
-        assert_eq!(engine.check_bits(2, &bits), Err(EngineError::UnknownSender { sender: 2, takers: 2 }));
-        assert!(matches!(Engine::new(&ArgumentSet::builtin(), 0), Err(EngineError::Takers { got: 0 })));
-        assert!(matches!(Engine::new(&ArgumentSet::builtin(), 9), Err(EngineError::Takers { got: 9 })));
+        assert_eq!(
+            engine.check_bits(0, &bits),
+            Err(EngineError::OutsideBlock {
+                sender: 0,
+                index: 18
+            })
+        );
+        assert_eq!(
+            engine.check_bits(2, &bits),
+            Err(EngineError::UnknownSender {
+                sender: 2,
+                takers: 2
+            })
+        );
+        assert!(matches!(
+            Engine::new(&ArgumentSet::builtin(), 0),
+            Err(EngineError::Takers { got: 0 })
+        ));
+        assert!(matches!(
+            Engine::new(&ArgumentSet::builtin(), 9),
+            Err(EngineError::Takers { got: 9 })
+        ));
+        // A set built in code, bypassing the loader's bound: refused, not a panic.
+        let mut big = ArgumentSet::builtin();
+        big.schemes.extend(big.schemes.clone());
+        assert!(matches!(
+            Engine::new(&big, 8),
+            Err(EngineError::TooManyCandidates { count: 528 })
+        ));
+        assert!(Engine::new(&big, 4).is_ok());
     }
 
     #[test]
@@ -185,7 +237,10 @@ mod tests {
         let mut tk = bitset::EMPTY;
         bitset::insert(&mut tk, 0);
         let digest = engine.decide(&tk).digest();
-        assert_eq!(engine.decision().recommended(0), Some(TakerAction::TackleBall));
+        assert_eq!(
+            engine.decision().recommended(0),
+            Some(TakerAction::TackleBall)
+        );
         assert_eq!(engine.decision().recommended(1), None);
         assert_eq!(engine.decision().potential(0, TakerAction::TackleBall), 2.0);
         let mut noisy = tk;

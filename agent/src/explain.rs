@@ -8,8 +8,8 @@ use crate::engine::{Engine, EngineError};
 use crate::features::Features;
 use crate::scene::{Point, Scene, SceneError};
 use aarl_protocol::TakerAction;
-use serde::ser::{Serialize, SerializeMap, Serializer};
 use serde::Deserialize;
+use serde::ser::{Serialize, SerializeMap, Serializer};
 use std::fmt::Write as _;
 
 /// The scenario file: positions in metres, ids in order.
@@ -33,7 +33,10 @@ pub enum ScenarioError {
 impl Scenario {
     /// Parses the JSON scenario; the error's line is where serde_json stopped.
     pub fn from_json(text: &str) -> Result<Scenario, ScenarioError> {
-        serde_json::from_str(text).map_err(|e| ScenarioError::Json { line: e.line().max(1), reason: strip_position(&e.to_string()) })
+        serde_json::from_str(text).map_err(|e| ScenarioError::Json {
+            line: e.line().max(1),
+            reason: strip_position(&e.to_string()),
+        })
     }
 
     pub fn scene(&self) -> Result<Scene, SceneError> {
@@ -82,7 +85,9 @@ impl Explanation {
         let mut engine = Engine::new(set, n)?;
         let f = Features::new(scene);
         let per_taker: Vec<_> = (0..n).map(|t| engine.applicable(&f, t)).collect();
-        let union = per_taker.iter().fold(bitset::EMPTY, |acc, b| bitset::or(&acc, b));
+        let union = per_taker
+            .iter()
+            .fold(bitset::EMPTY, |acc, b| bitset::or(&acc, b));
         let decision = engine.decide(&union).clone();
         let cands = engine.candidates();
         let name = |i: usize| cands.qualified_name(i);
@@ -102,7 +107,14 @@ impl Explanation {
                 per_taker
                     .iter()
                     .enumerate()
-                    .map(|(t, bits)| (format!("T{}", t + 1), bitset::iter(bits).map(|i| cands.label(i).to_string()).collect()))
+                    .map(|(t, bits)| {
+                        (
+                            format!("T{}", t + 1),
+                            bitset::iter(bits)
+                                .map(|i| cands.label(i).to_string())
+                                .collect(),
+                        )
+                    })
                     .collect(),
             ),
             attacks: pairs(engine.attack_relation()),
@@ -110,14 +122,21 @@ impl Explanation {
             grounded: bitset::iter(decision.grounded()).map(name).collect(),
             recommended: Ordered(
                 (0..n)
-                    .filter_map(|t| decision.recommended(t).map(|a| (format!("T{}", t + 1), a.to_string())))
+                    .filter_map(|t| {
+                        decision
+                            .recommended(t)
+                            .map(|a| (format!("T{}", t + 1), a.to_string()))
+                    })
                     .collect(),
             ),
             potential: Ordered(
                 (0..n)
                     .map(|t| {
                         decision.potentials(t, &mut actions);
-                        let row = actions.iter().enumerate().map(|(i, &v)| (TakerAction::from_index(i).to_string(), v));
+                        let row = actions
+                            .iter()
+                            .enumerate()
+                            .map(|(i, &v)| (TakerAction::from_index(i).to_string(), v));
                         (format!("T{}", t + 1), Ordered(row.collect()))
                     })
                     .collect(),
@@ -138,8 +157,10 @@ impl Explanation {
             ("potential", compact(&self.potential)),
         ];
         // Serialising strings, numbers and maps of them cannot fail.
-        let body: Vec<String> =
-            fields.into_iter().map(|(k, v)| format!("  \"{k}\": {}", v.unwrap_or_default())).collect();
+        let body: Vec<String> = fields
+            .into_iter()
+            .map(|(k, v)| format!("  \"{k}\": {}", v.unwrap_or_default()))
+            .collect();
         format!("{{\n{}\n}}", body.join(",\n"))
     }
 
@@ -150,7 +171,10 @@ impl Explanation {
             "digraph simplified_af {\n  rankdir=LR;\n  node [shape=ellipse, fontname=\"Helvetica\"];\n",
         );
         for (taker, args) in &self.applicable.0 {
-            let _ = writeln!(s, "  subgraph \"cluster_{taker}\" {{\n    label=\"{taker}\";");
+            let _ = writeln!(
+                s,
+                "  subgraph \"cluster_{taker}\" {{\n    label=\"{taker}\";"
+            );
             for a in args {
                 let id = format!("{taker}:{a}");
                 let style = if self.grounded.contains(&id) {
@@ -181,12 +205,16 @@ mod tests {
 
     #[test]
     fn scenario_errors_carry_lines() {
-        let e = Scenario::from_json("{\"keepers\": [[0,0]],\n \"takers\": [[1,1]],\n \"bal\": [0,0]}").unwrap_err();
+        let e =
+            Scenario::from_json("{\"keepers\": [[0,0]],\n \"takers\": [[1,1]],\n \"bal\": [0,0]}")
+                .unwrap_err();
         assert!(matches!(e, ScenarioError::Json { line: 3, .. }), "{e}");
         assert!(e.to_string().contains("unknown field `bal`"), "{e}");
-        let e = Scenario::from_json("{\"keepers\": [[0,0]], \"takers\": [[1,1]], \"ball\": [0]}").unwrap_err();
+        let e = Scenario::from_json("{\"keepers\": [[0,0]], \"takers\": [[1,1]], \"ball\": [0]}")
+            .unwrap_err();
         assert!(e.to_string().starts_with("1: "), "{e}");
-        let s = Scenario::from_json("{\"keepers\": [[0,0]], \"takers\": [[1,1]], \"ball\": [0,0]}").unwrap();
+        let s = Scenario::from_json("{\"keepers\": [[0,0]], \"takers\": [[1,1]], \"ball\": [0,0]}")
+            .unwrap();
         assert!(matches!(s.scene(), Err(SceneError::Keepers { .. })));
     }
 }

@@ -45,7 +45,10 @@ pub struct ParseError {
 }
 
 fn err<T>(line: usize, reason: impl Into<String>) -> Result<T, ParseError> {
-    Err(ParseError { line, reason: reason.into() })
+    Err(ParseError {
+        line,
+        reason: reason.into(),
+    })
 }
 
 /// A parsed (and, for VAFs, simplified) framework with its argument names.
@@ -69,7 +72,11 @@ impl Framework {
     pub fn find(&self, name: &str) -> Option<usize> {
         match &self.names {
             Some(names) => names.iter().position(|n| n == name),
-            None => name.parse::<usize>().ok().filter(|&i| (1..=self.af.len()).contains(&i)).map(|i| i - 1),
+            None => name
+                .parse::<usize>()
+                .ok()
+                .filter(|&i| (1..=self.af.len()).contains(&i))
+                .map(|i| i - 1),
         }
     }
 
@@ -115,7 +122,10 @@ struct Lines<'a> {
 
 impl<'a> Lines<'a> {
     fn new(bytes: &'a [u8]) -> Lines<'a> {
-        Lines { rest: bytes, number: 0 }
+        Lines {
+            rest: bytes,
+            number: 0,
+        }
     }
 }
 
@@ -141,7 +151,8 @@ fn trim(l: &[u8]) -> &[u8] {
 
 /// Whitespace-separated tokens of a line.
 fn tokens(l: &[u8]) -> impl Iterator<Item = &[u8]> {
-    l.split(|b| b.is_ascii_whitespace()).filter(|t| !t.is_empty())
+    l.split(|b| b.is_ascii_whitespace())
+        .filter(|t| !t.is_empty())
 }
 
 fn shown(t: &[u8]) -> String {
@@ -161,6 +172,34 @@ fn number(t: &[u8]) -> Option<u32> {
         v = v * 10 + u64::from(b - b'0');
     }
     u32::try_from(v).ok()
+}
+
+/// `a b` of two decimal numbers separated by blanks, on a trimmed line.
+fn attack_line(l: &[u8]) -> Option<(u32, u32)> {
+    let mut i = 0;
+    let num = |i: &mut usize| {
+        let start = *i;
+        let mut v: u64 = 0;
+        while *i < l.len() && l[*i].is_ascii_digit() && *i - start < 10 {
+            v = v * 10 + u64::from(l[*i] - b'0');
+            *i += 1;
+        }
+        if *i == start {
+            None
+        } else {
+            u32::try_from(v).ok()
+        }
+    };
+    let a = num(&mut i)?;
+    let gap = i;
+    while i < l.len() && (l[i] == b' ' || l[i] == b'\t') {
+        i += 1;
+    }
+    if i == gap {
+        return None;
+    }
+    let b = num(&mut i)?;
+    (i == l.len()).then_some((a, b))
 }
 
 /// Value ids by name, in order of first mention, plus the preference pairs with their lines.
@@ -189,7 +228,12 @@ impl Values {
     }
 
     /// Drops the attacks that fail against the audience.
-    fn simplify(&self, of_arg: &[Option<usize>], from: &mut Vec<u32>, to: &mut Vec<u32>) -> Result<(), ParseError> {
+    fn simplify(
+        &self,
+        of_arg: &[Option<usize>],
+        from: &mut Vec<u32>,
+        to: &mut Vec<u32>,
+    ) -> Result<(), ParseError> {
         let audience = Audience::from_pairs(self.names.len(), &self.prefs).map_err(|e| {
             let (a, b) = self.prefs[e.pair];
             ParseError {
@@ -246,30 +290,51 @@ fn parse_numbered(bytes: &[u8], vaf: bool) -> Result<Framework, ParseError> {
                         of_arg = vec![None; if vaf { c as usize } else { 0 }];
                         value_lines = vec![0; of_arg.len()];
                     }
-                    None => return err(line, format!("header: {:?} is not a number of arguments", shown(count))),
+                    None => {
+                        return err(
+                            line,
+                            format!("header: {:?} is not a number of arguments", shown(count)),
+                        );
+                    }
                 },
-                _ => return err(line, format!("expected the header `{header}` before anything else")),
+                _ => {
+                    return err(
+                        line,
+                        format!("expected the header `{header}` before anything else"),
+                    );
+                }
             }
             continue;
         };
         let arg = |t: &[u8]| -> Result<u32, ParseError> {
             match number(t) {
                 Some(a) if a >= 1 && a <= len => Ok(a - 1),
-                Some(a) => err(line, format!("argument {a} does not exist: the header declares 1..{len}")),
+                Some(a) => err(
+                    line,
+                    format!("argument {a} does not exist: the header declares 1..{len}"),
+                ),
                 None => err(line, format!("{:?} is not an argument number", shown(t))),
             }
         };
         if l[0].is_ascii_digit() {
-            // Hot loop for large files: `a b` with nothing else.
-            let mut t = tokens(l);
-            match (t.next(), t.next(), t.next()) {
-                (Some(a), Some(b), None) => {
-                    from.push(arg(a)?);
-                    to.push(arg(b)?);
-                }
-                _ => return err(line, "an attack is two argument numbers `a b`"),
+            // The hot loop for large files: `a b` with nothing else.
+            if let Some((a, b)) = attack_line(l)
+                && a >= 1
+                && a <= len
+                && b >= 1
+                && b <= len
+            {
+                from.push(a - 1);
+                to.push(b - 1);
+                continue;
             }
-            continue;
+            // Slow path, for the message.
+            let mut t = tokens(l);
+            if let (Some(a), Some(b), None) = (t.next(), t.next(), t.next()) {
+                arg(a)?;
+                arg(b)?;
+            }
+            return err(line, "an attack is two argument numbers `a b`");
         }
         let t: Vec<&[u8]> = tokens(l).collect();
         match t.as_slice() {
@@ -277,16 +342,32 @@ fn parse_numbered(bytes: &[u8], vaf: bool) -> Result<Framework, ParseError> {
             [b"v", a, v] if vaf => {
                 let a = arg(a)? as usize;
                 if of_arg[a].is_some() {
-                    return err(line, format!("argument {} already has a value (line {})", a + 1, value_lines[a]));
+                    return err(
+                        line,
+                        format!(
+                            "argument {} already has a value (line {})",
+                            a + 1,
+                            value_lines[a]
+                        ),
+                    );
                 }
                 of_arg[a] = Some(values.id(v));
                 value_lines[a] = line;
             }
             [b"v", ..] if vaf => return err(line, "a value line is `v ARG VALUE`"),
             [b"pref", a, b] if vaf => values.prefer(a, b, line),
-            [b"pref", ..] if vaf => return err(line, "a preference line is `pref V1 V2` (V1 preferred to V2)"),
+            [b"pref", ..] if vaf => {
+                return err(
+                    line,
+                    "a preference line is `pref V1 V2` (V1 preferred to V2)",
+                );
+            }
             _ => {
-                let expected = if vaf { "an attack `a b`, `v ARG VALUE` or `pref V1 V2`" } else { "an attack `a b`" };
+                let expected = if vaf {
+                    "an attack `a b`, `v ARG VALUE` or `pref V1 V2`"
+                } else {
+                    "an attack `a b`"
+                };
                 return err(line, format!("expected {expected}, found {:?}", shown(l)));
             }
         }
@@ -297,7 +378,10 @@ fn parse_numbered(bytes: &[u8], vaf: bool) -> Result<Framework, ParseError> {
     if vaf {
         values.simplify(&of_arg, &mut from, &mut to)?;
     }
-    let af = Af::from_edges(len as usize, &from, &to).map_err(|e| ParseError { line: 1, reason: e.to_string() })?;
+    let af = Af::from_edges(len as usize, &from, &to).map_err(|e| ParseError {
+        line: 1,
+        reason: e.to_string(),
+    })?;
     Ok(Framework { af, names: None })
 }
 
@@ -342,7 +426,8 @@ fn apx_statements(bytes: &[u8]) -> Result<Vec<Statement<'_>>, ParseError> {
     };
     let word = |i: &mut usize| {
         let start = *i;
-        while *i < bytes.len() && !bytes[*i].is_ascii_whitespace() && !b"(),.%".contains(&bytes[*i]) {
+        while *i < bytes.len() && !bytes[*i].is_ascii_whitespace() && !b"(),.%".contains(&bytes[*i])
+        {
             *i += 1;
         }
         &bytes[start..*i]
@@ -355,7 +440,13 @@ fn apx_statements(bytes: &[u8]) -> Result<Vec<Statement<'_>>, ParseError> {
         let start_line = line;
         let predicate = word(&mut i);
         if predicate.is_empty() {
-            return err(at(i), format!("expected a statement such as arg(a). or att(a,b)., found {:?}", bytes[i] as char));
+            return err(
+                at(i),
+                format!(
+                    "expected a statement such as arg(a). or att(a,b)., found {:?}",
+                    bytes[i] as char
+                ),
+            );
         }
         skip(&mut i, &mut line);
         if bytes.get(i) != Some(&b'(') {
@@ -367,7 +458,10 @@ fn apx_statements(bytes: &[u8]) -> Result<Vec<Statement<'_>>, ParseError> {
             skip(&mut i, &mut line);
             let t = word(&mut i);
             if t.is_empty() {
-                return err(at(i), format!("expected a name in {}(...)", shown(predicate)));
+                return err(
+                    at(i),
+                    format!("expected a name in {}(...)", shown(predicate)),
+                );
             }
             terms.push(t);
             skip(&mut i, &mut line);
@@ -377,7 +471,12 @@ fn apx_statements(bytes: &[u8]) -> Result<Vec<Statement<'_>>, ParseError> {
                     i += 1;
                     break;
                 }
-                _ => return err(at(i), format!("expected , or ) in {}(...)", shown(predicate))),
+                _ => {
+                    return err(
+                        at(i),
+                        format!("expected , or ) in {}(...)", shown(predicate)),
+                    );
+                }
             }
         }
         skip(&mut i, &mut line);
@@ -385,7 +484,11 @@ fn apx_statements(bytes: &[u8]) -> Result<Vec<Statement<'_>>, ParseError> {
             return err(at(i), format!("expected . after {}(...)", shown(predicate)));
         }
         i += 1;
-        out.push(Statement { line: start_line, predicate, terms });
+        out.push(Statement {
+            line: start_line,
+            predicate,
+            terms,
+        });
     }
 }
 
@@ -406,7 +509,14 @@ fn parse_apx(bytes: &[u8]) -> Result<Framework, ParseError> {
     }
     let id = |t: &[u8], line: usize| match ids.get(t) {
         Some(&i) => Ok(i),
-        None => err(line, format!("argument {} is not declared with arg({}).", shown(t), shown(t))),
+        None => err(
+            line,
+            format!(
+                "argument {} is not declared with arg({}).",
+                shown(t),
+                shown(t)
+            ),
+        ),
     };
     let (mut from, mut to) = (Vec::new(), Vec::new());
     let mut values = Values::default();
@@ -424,7 +534,13 @@ fn parse_apx(bytes: &[u8]) -> Result<Framework, ParseError> {
                 is_vaf = true;
                 let a = id(a, s.line)? as usize;
                 if of_arg[a].is_some() {
-                    return err(s.line, format!("argument {} already has a value (line {})", names[a], value_lines[a]));
+                    return err(
+                        s.line,
+                        format!(
+                            "argument {} already has a value (line {})",
+                            names[a], value_lines[a]
+                        ),
+                    );
                 }
                 of_arg[a] = Some(values.id(v));
                 value_lines[a] = s.line;
@@ -434,16 +550,37 @@ fn parse_apx(bytes: &[u8]) -> Result<Framework, ParseError> {
                 values.prefer(a, b, s.line);
             }
             (b"att" | b"val" | b"valpref", _) => {
-                return err(s.line, format!("{} takes two names: {}(x,y).", shown(s.predicate), shown(s.predicate)));
+                return err(
+                    s.line,
+                    format!(
+                        "{} takes two names: {}(x,y).",
+                        shown(s.predicate),
+                        shown(s.predicate)
+                    ),
+                );
             }
-            (p, _) => return err(s.line, format!("unknown predicate {}; apx has arg, att, val, valpref", shown(p))),
+            (p, _) => {
+                return err(
+                    s.line,
+                    format!(
+                        "unknown predicate {}; apx has arg, att, val, valpref",
+                        shown(p)
+                    ),
+                );
+            }
         }
     }
     if is_vaf {
         values.simplify(&of_arg, &mut from, &mut to)?;
     }
-    let af = Af::from_edges(names.len(), &from, &to).map_err(|e| ParseError { line: 1, reason: e.to_string() })?;
-    Ok(Framework { af, names: Some(names) })
+    let af = Af::from_edges(names.len(), &from, &to).map_err(|e| ParseError {
+        line: 1,
+        reason: e.to_string(),
+    })?;
+    Ok(Framework {
+        af,
+        names: Some(names),
+    })
 }
 
 #[cfg(test)]
@@ -463,11 +600,17 @@ mod tests {
 
     #[test]
     fn iccma() {
-        assert_eq!(answer(Format::Iccma, "p af 4\n1 2\n# comment\n\n2 3\r\n3 4\n"), "w 1 3\n");
+        assert_eq!(
+            answer(Format::Iccma, "p af 4\n1 2\n# comment\n\n2 3\r\n3 4\n"),
+            "w 1 3\n"
+        );
         assert_eq!(answer(Format::Iccma, "# lead\np af 2\n1 2\n2 1\n"), "w\n");
         assert_eq!(answer(Format::Iccma, "p af 3"), "w 1 2 3\n");
         assert_eq!(answer(Format::Iccma, "p af 0\n"), "w\n");
-        assert_eq!(answer(Format::Iccma, "p  af 12\n  11   12  \n"), "w 1 2 3 4 5 6 7 8 9 10 11\n");
+        assert_eq!(
+            answer(Format::Iccma, "p  af 12\n  11   12  \n"),
+            "w 1 2 3 4 5 6 7 8 9 10 11\n"
+        );
     }
 
     #[test]
@@ -478,7 +621,11 @@ mod tests {
             ("1 2\n", 1, "expected the header `p af N`"),
             ("p af x\n", 1, "not a number"),
             ("p vaf 3\n", 1, "expected the header `p af N`"),
-            ("p af 3\n1 2\n1 4\n", 3, "argument 4 does not exist: the header declares 1..3"),
+            (
+                "p af 3\n1 2\n1 4\n",
+                3,
+                "argument 4 does not exist: the header declares 1..3",
+            ),
             ("p af 3\n0 1\n", 2, "argument 0 does not exist"),
             ("p af 3\n1\n", 2, "two argument numbers"),
             ("p af 3\n1 2 3\n", 2, "two argument numbers"),
@@ -500,8 +647,17 @@ mod tests {
         assert_eq!(answer(Format::Vaf, text), "w 1\n");
         // Without the preference the mutual attack stays; an argument without a value keeps
         // its attack.
-        assert_eq!(answer(Format::Vaf, "p vaf 2\n1 2\n2 1\nv 1 cheap\nv 2 time\n"), "w\n");
-        assert_eq!(answer(Format::Vaf, "p vaf 2\n1 2\n2 1\nv 1 cheap\npref cheap time\n"), "w\n");
+        assert_eq!(
+            answer(Format::Vaf, "p vaf 2\n1 2\n2 1\nv 1 cheap\nv 2 time\n"),
+            "w\n"
+        );
+        assert_eq!(
+            answer(
+                Format::Vaf,
+                "p vaf 2\n1 2\n2 1\nv 1 cheap\npref cheap time\n"
+            ),
+            "w\n"
+        );
         // Transitive closure: a > b > c makes 3's attack on 1 fail.
         let text = "p vaf 3\n3 1\nv 1 a\nv 3 c\npref a b\npref b c\n";
         assert_eq!(answer(Format::Vaf, text), "w 1 2 3\n");
@@ -513,9 +669,17 @@ mod tests {
             ("p af 2\n", 1, "expected the header `p vaf N`"),
             ("p vaf 2\nv 3 x\n", 2, "argument 3 does not exist"),
             ("p vaf 2\nv 1\n", 2, "`v ARG VALUE`"),
-            ("p vaf 2\nv 1 x\nv 1 y\n", 3, "argument 1 already has a value (line 2)"),
+            (
+                "p vaf 2\nv 1 x\nv 1 y\n",
+                3,
+                "argument 1 already has a value (line 2)",
+            ),
             ("p vaf 2\npref a\n", 2, "`pref V1 V2`"),
-            ("p vaf 2\npref a b\npref b c\npref c a\n", 2, "preference cycle"),
+            (
+                "p vaf 2\npref a b\npref b c\npref c a\n",
+                2,
+                "preference cycle",
+            ),
             ("p vaf 2\npref a a\n", 2, "preference cycle"),
             ("p vaf 2\nq 1 2\n", 2, "`v ARG VALUE` or `pref V1 V2`"),
         ];
@@ -532,7 +696,10 @@ mod tests {
         let vaf = "arg(a).\narg(b).\natt(a,b).\natt(b,a).\nval(a,cheap).\nval(b,time).\nvalpref(cheap,time).\n";
         assert_eq!(answer(Format::Apx, vaf), "w a\n");
         // Attacks may come before declarations.
-        assert_eq!(answer(Format::Apx, "att(x,y).\narg(y).\narg(x).\n"), "w x\n");
+        assert_eq!(
+            answer(Format::Apx, "att(x,y).\narg(y).\narg(x).\n"),
+            "w x\n"
+        );
         let fw = Framework::parse(Format::Apx, b"arg(a).\narg(b).\n").unwrap();
         assert_eq!(fw.find("b"), Some(1));
         assert_eq!(fw.find("c"), None);
@@ -541,7 +708,11 @@ mod tests {
     #[test]
     fn apx_errors() {
         let cases: &[(&str, usize, &str)] = &[
-            ("arg(a).\natt(a,b).\n", 2, "argument b is not declared with arg(b)."),
+            (
+                "arg(a).\natt(a,b).\n",
+                2,
+                "argument b is not declared with arg(b).",
+            ),
             ("arg(a)\n", 1, "expected . after arg"),
             ("arg(a).\n\narg a.\n", 3, "expected ( after arg"),
             ("arg(a,b).\n", 1, "arg takes one name"),
@@ -550,8 +721,16 @@ mod tests {
             ("arg(a).\n(a).\n", 2, "expected a statement"),
             ("arg().\n", 1, "expected a name"),
             ("arg(a;\n", 1, "expected , or )"),
-            ("arg(a).\nval(a,x).\nval(a,y).\n", 3, "already has a value (line 2)"),
-            ("arg(a).\nvalpref(x,y).\nvalpref(y,x).\n", 2, "preference cycle"),
+            (
+                "arg(a).\nval(a,x).\nval(a,y).\n",
+                3,
+                "already has a value (line 2)",
+            ),
+            (
+                "arg(a).\nvalpref(x,y).\nvalpref(y,x).\n",
+                2,
+                "preference cycle",
+            ),
         ];
         for (text, line, reason) in cases {
             let (l, r) = failure(Format::Apx, text);
@@ -564,10 +743,19 @@ mod tests {
         assert_eq!(Format::detect(Path::new("x.af"), b""), Format::Iccma);
         assert_eq!(Format::detect(Path::new("x.vaf"), b""), Format::Vaf);
         assert_eq!(Format::detect(Path::new("x.apx"), b""), Format::Apx);
-        assert_eq!(Format::detect(Path::new("x"), b"# c\np vaf 2\n"), Format::Vaf);
-        assert_eq!(Format::detect(Path::new("x.txt"), b"p af 2\n"), Format::Iccma);
+        assert_eq!(
+            Format::detect(Path::new("x"), b"# c\np vaf 2\n"),
+            Format::Vaf
+        );
+        assert_eq!(
+            Format::detect(Path::new("x.txt"), b"p af 2\n"),
+            Format::Iccma
+        );
         assert_eq!(Format::detect(Path::new("x"), b"arg(a).\n"), Format::Apx);
         let fw = Framework::parse(Format::Iccma, b"p af 3\n").unwrap();
-        assert_eq!((fw.find("3"), fw.find("0"), fw.find("4"), fw.find("x")), (Some(2), None, None, None));
+        assert_eq!(
+            (fw.find("3"), fw.find("0"), fw.find("4"), fw.find("x")),
+            (Some(2), None, None, None)
+        );
     }
 }

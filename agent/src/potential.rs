@@ -36,7 +36,17 @@ mod tests {
         assert_eq!(out, [0.0, 0.0, 2.0, 0.0]);
         fill(None, 2.0, &mut out);
         assert_eq!(out, [0.0; 4]);
-        assert_eq!(phi(Some(TakerAction::TackleBall), TakerAction::TackleBall, 2.0), 2.0);
-        assert_eq!(phi(Some(TakerAction::TackleBall), TakerAction::MarkKeeper(2), 2.0), 0.0);
+        assert_eq!(
+            phi(Some(TakerAction::TackleBall), TakerAction::TackleBall, 2.0),
+            2.0
+        );
+        assert_eq!(
+            phi(
+                Some(TakerAction::TackleBall),
+                TakerAction::MarkKeeper(2),
+                2.0
+            ),
+            0.0
+        );
     }
 }

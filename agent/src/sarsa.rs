@@ -76,7 +76,7 @@ pub(crate) struct Traces {
     /// Number of live generations (newest, newest − 1, … modulo the slot count).
     pub(crate) live: usize,
     /// Ring position of each weight (and of the trash weight), or `ABSENT`.
-    pos: Vec<u32>,
+    pub(crate) pos: Vec<u32>,
 }
 
 const ABSENT: u32 = u32::MAX;
@@ -245,6 +245,8 @@ pub struct Learner {
     next_tiles: Vec<u32>,
     /// Scratch: Q(s_{t+1}, ·).
     q: [f64; MAX_ACTIONS],
+    /// Keeps `q_all`'s cache-warming reads alive; never used otherwise.
+    touched: u32,
 }
 
 /// Equal learners behave identically from here on: everything but the scratch buffers,
@@ -335,6 +337,7 @@ impl Learner {
             tiles: vec![0; active],
             next_tiles: vec![0; active],
             q: [0.0; MAX_ACTIONS],
+            touched: 0,
             coder,
         })
     }
@@ -376,7 +379,7 @@ impl Learner {
         self.check_potentials(potentials)?;
         self.traces.clear();
         self.coder.tiles(state, &mut self.tiles);
-        q_all(&self.weights, &self.tiles, self.n_actions, &mut self.q);
+        self.touched = q_all(&self.weights, &self.traces.pos, &self.tiles, self.n_actions, &mut self.q);
         let a = self.choose();
         self.episode = Episode {
             active: true,
@@ -403,7 +406,8 @@ impl Learner {
         self.check_state(state)?;
         self.check_potentials(potentials)?;
         self.coder.tiles(state, &mut self.next_tiles);
-        q_all(&self.weights, &self.next_tiles, self.n_actions, &mut self.q);
+        self.touched =
+            q_all(&self.weights, &self.traces.pos, &self.next_tiles, self.n_actions, &mut self.q);
         let next = self.choose();
         let target = reward + self.config.gamma * self.q[next];
         self.learn(target);
@@ -516,14 +520,46 @@ fn check_finite(what: &'static str, value: f64) -> Result<(), LearnerError> {
     if value.is_finite() { Ok(()) } else { Err(LearnerError::NotFinite { what, value }) }
 }
 
-/// Q(s, ·) from the active tiles of s into `out[..m]`.
-fn q_all(weights: &[f64], tiles: &[u32], m: usize, out: &mut [f64; MAX_ACTIONS]) {
-    let out = &mut out[..m];
-    out.fill(0.0);
-    for &s in tiles {
-        for (o, w) in out.iter_mut().zip(&weights[s as usize * m..][..m]) {
-            *o += w;
+/// Q(s, ·) from the active tiles of s into `out[..m]`, specialised per action count so the
+/// inner loop is unrolled. Also reads each tile's trace-index line (`pos`), so those cache
+/// misses overlap with the weight loads here instead of stalling the next update's `push`;
+/// the xor of what it read is returned to keep the reads.
+fn q_all(
+    weights: &[f64],
+    pos: &[u32],
+    tiles: &[u32],
+    m: usize,
+    out: &mut [f64; MAX_ACTIONS],
+) -> u32 {
+    fn fixed<const M: usize>(
+        weights: &[f64],
+        pos: &[u32],
+        tiles: &[u32],
+        out: &mut [f64; MAX_ACTIONS],
+    ) -> u32 {
+        let mut q = [0.0; M];
+        let mut touched = 0;
+        for &s in tiles {
+            let base = s as usize * M;
+            let row: &[f64; M] = weights[base..base + M].try_into().unwrap_or(&[0.0; M]);
+            for (o, w) in q.iter_mut().zip(row) {
+                *o += w;
+            }
+            touched ^= pos.get(base).copied().unwrap_or(0);
         }
+        out[..M].copy_from_slice(&q);
+        touched
+    }
+    match m {
+        1 => fixed::<1>(weights, pos, tiles, out),
+        2 => fixed::<2>(weights, pos, tiles, out),
+        3 => fixed::<3>(weights, pos, tiles, out),
+        4 => fixed::<4>(weights, pos, tiles, out),
+        5 => fixed::<5>(weights, pos, tiles, out),
+        6 => fixed::<6>(weights, pos, tiles, out),
+        7 => fixed::<7>(weights, pos, tiles, out),
+        8 => fixed::<8>(weights, pos, tiles, out),
+        _ => fixed::<9>(weights, pos, tiles, out),
     }
 }
 

@@ -58,8 +58,12 @@ mod tests {
         }
         // T1 TK attacks T1 A(2) (same agent, different conclusion) and T2 TK (other agent,
         // same conclusion), not T2 A(2).
-        let (t1tk, t1a2, t2tk, t2a2) =
-            (c.find(0, "TK").unwrap(), c.find(0, "A(2)").unwrap(), c.find(1, "TK").unwrap(), c.find(1, "A(2)").unwrap());
+        let (t1tk, t1a2, t2tk, t2a2) = (
+            c.find(0, "TK").unwrap(),
+            c.find(0, "A(2)").unwrap(),
+            c.find(1, "TK").unwrap(),
+            c.find(1, "A(2)").unwrap(),
+        );
         assert!(att.attacks(t1tk, t1a2) && att.attacks(t1tk, t2tk) && !att.attacks(t1tk, t2a2));
         let def = defeats(&c, &att, &set.audience);
         assert!(def.attacks(t1tk, t1a2) && !def.attacks(t1a2, t1tk));

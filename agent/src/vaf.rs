@@ -23,7 +23,11 @@ impl Audience {
     /// The empty order: every pair of values incomparable.
     pub fn unordered(values: usize) -> Audience {
         let words = values.div_ceil(64);
-        Audience { values, words, rows: vec![0; values * words] }
+        Audience {
+            values,
+            words,
+            rows: vec![0; values * words],
+        }
     }
 
     /// The transitive closure of `pairs` (`(a, b)`: `a` preferred to `b`); a cycle (including
@@ -47,7 +51,9 @@ impl Audience {
                 }
             }
         }
-        if let Some(pair) = pairs.iter().position(|&(a, b)| a < values && b < values && aud.prefers(b, a))
+        if let Some(pair) = pairs
+            .iter()
+            .position(|&(a, b)| a < values && b < values && aud.prefers(b, a))
         {
             return Err(CycleError { pair });
         }
@@ -62,8 +68,11 @@ impl Audience {
         let mut pairs = Vec::new();
         let mut above: Vec<usize> = Vec::new();
         for tier in tiers {
-            let fresh: Vec<usize> =
-                tier.iter().copied().filter(|&v| v < values && !std::mem::replace(&mut seen[v], true)).collect();
+            let fresh: Vec<usize> = tier
+                .iter()
+                .copied()
+                .filter(|&v| v < values && !std::mem::replace(&mut seen[v], true))
+                .collect();
             for &hi in &above {
                 for &lo in &fresh {
                     pairs.push((hi, lo));
@@ -80,7 +89,9 @@ impl Audience {
 
     /// `a >_v b`.
     pub fn prefers(&self, a: usize, b: usize) -> bool {
-        a < self.values && b < self.values && self.rows[a * self.words + b / 64] & (1 << (b % 64)) != 0
+        a < self.values
+            && b < self.values
+            && self.rows[a * self.words + b / 64] & (1 << (b % 64)) != 0
     }
 
     /// Whether the attack of an argument promoting `attacker` on one promoting `target`
@@ -107,8 +118,14 @@ mod tests {
         let aud = Audience::from_pairs(4, &[(0, 1), (1, 2), (2, 3)]).unwrap();
         assert!(aud.prefers(0, 3) && aud.prefers(1, 3) && !aud.prefers(3, 0));
         assert!(!aud.prefers(0, 0));
-        assert_eq!(Audience::from_pairs(3, &[(0, 1), (1, 2), (2, 0)]), Err(CycleError { pair: 0 }));
-        assert_eq!(Audience::from_pairs(3, &[(0, 1), (2, 2)]), Err(CycleError { pair: 1 }));
+        assert_eq!(
+            Audience::from_pairs(3, &[(0, 1), (1, 2), (2, 0)]),
+            Err(CycleError { pair: 0 })
+        );
+        assert_eq!(
+            Audience::from_pairs(3, &[(0, 1), (2, 2)]),
+            Err(CycleError { pair: 1 })
+        );
         // Over 64 values the rows span several words.
         let chain: Vec<(usize, usize)> = (0..99).map(|i| (i, i + 1)).collect();
         let aud = Audience::from_pairs(100, &chain).unwrap();

@@ -29,8 +29,12 @@ static GLOBAL: Counting = Counting;
 fn decisions_do_not_allocate() {
     for n in [1, 3, 8] {
         let mut engine = Engine::new(&ArgumentSet::builtin(), n).unwrap();
-        let keepers: Vec<[f64; 2]> = (0..=n).map(|k| [k as f64 * 3.0 - 10.0, (k * k) as f64 % 7.0]).collect();
-        let takers: Vec<[f64; 2]> = (0..n).map(|t| [t as f64 * 2.5 - 4.0, 5.0 - t as f64]).collect();
+        let keepers: Vec<[f64; 2]> = (0..=n)
+            .map(|k| [k as f64 * 3.0 - 10.0, (k * k) as f64 % 7.0])
+            .collect();
+        let takers: Vec<[f64; 2]> = (0..n)
+            .map(|t| [t as f64 * 2.5 - 4.0, 5.0 - t as f64])
+            .collect();
         let scene = Scene::new(keepers[0], &keepers, &takers).unwrap();
         let mut phi = vec![0.0; n + 1];
         let before = ALLOCATIONS.load(Ordering::Relaxed);
@@ -47,6 +51,10 @@ fn decisions_do_not_allocate() {
             d.potentials(0, &mut phi);
             checksum ^= d.digest() ^ phi[0].to_bits();
         }
-        assert_eq!(ALLOCATIONS.load(Ordering::Relaxed), before, "N = {n} allocated (checksum {checksum})");
+        assert_eq!(
+            ALLOCATIONS.load(Ordering::Relaxed),
+            before,
+            "N = {n} allocated (checksum {checksum})"
+        );
     }
 }

@@ -28,9 +28,19 @@ fn pairs(list: &[[String; 2]]) -> Vec<(&str, &str)> {
 fn examples_2_and_3() {
     let e = explain(&ArgumentSet::builtin());
     assert_eq!(e.keeper_order, vec![2, 3, 1]);
-    let applicable: Vec<(&str, Vec<&str>)> =
-        e.applicable.0.iter().map(|(t, a)| (t.as_str(), a.iter().map(String::as_str).collect())).collect();
-    assert_eq!(applicable, vec![("T1", vec!["TK", "A(2)", "A(3)", "C(2)"]), ("T2", vec!["C(3)"])]);
+    let applicable: Vec<(&str, Vec<&str>)> = e
+        .applicable
+        .0
+        .iter()
+        .map(|(t, a)| (t.as_str(), a.iter().map(String::as_str).collect()))
+        .collect();
+    assert_eq!(
+        applicable,
+        vec![
+            ("T1", vec!["TK", "A(2)", "A(3)", "C(2)"]),
+            ("T2", vec!["C(3)"])
+        ]
+    );
 
     // Definition 1 by hand: within T1, TK/A(2)/A(3)/C(2) pairwise with different conclusions
     // (TK-A(2), TK-A(3), TK-C(2), A(2)-A(3), A(3)-C(2); A(2) and C(2) agree), plus
@@ -52,16 +62,44 @@ fn examples_2_and_3() {
 
     // VT > VA = VC removes exactly the three attacks on T1TK (Fig. 3).
     let defeats = pairs(&e.defeats);
-    let removed: Vec<_> = attacks.iter().filter(|a| !defeats.contains(a)).copied().collect();
-    assert_eq!(removed, vec![("T1:A(2)", "T1:TK"), ("T1:A(3)", "T1:TK"), ("T1:C(2)", "T1:TK")]);
+    let removed: Vec<_> = attacks
+        .iter()
+        .filter(|a| !defeats.contains(a))
+        .copied()
+        .collect();
+    assert_eq!(
+        removed,
+        vec![
+            ("T1:A(2)", "T1:TK"),
+            ("T1:A(3)", "T1:TK"),
+            ("T1:C(2)", "T1:TK")
+        ]
+    );
     assert_eq!(defeats.len(), 9);
 
     assert_eq!(e.grounded, vec!["T1:TK", "T2:C(3)"]);
-    let rec: Vec<(&str, &str)> = e.recommended.0.iter().map(|(t, a)| (t.as_str(), a.as_str())).collect();
+    let rec: Vec<(&str, &str)> = e
+        .recommended
+        .0
+        .iter()
+        .map(|(t, a)| (t.as_str(), a.as_str()))
+        .collect();
     assert_eq!(rec, vec![("T1", "TackleBall"), ("T2", "MarkKeeper(3)")]);
-    let t1: Vec<(&str, f64)> = e.potential.0[0].1 .0.iter().map(|(a, v)| (a.as_str(), *v)).collect();
-    assert_eq!(t1, vec![("TackleBall", 2.0), ("MarkKeeper(2)", 0.0), ("MarkKeeper(3)", 0.0)]);
-    let t2: Vec<f64> = e.potential.0[1].1 .0.iter().map(|(_, v)| *v).collect();
+    let t1: Vec<(&str, f64)> = e.potential.0[0]
+        .1
+        .0
+        .iter()
+        .map(|(a, v)| (a.as_str(), *v))
+        .collect();
+    assert_eq!(
+        t1,
+        vec![
+            ("TackleBall", 2.0),
+            ("MarkKeeper(2)", 0.0),
+            ("MarkKeeper(3)", 0.0)
+        ]
+    );
+    let t2: Vec<f64> = e.potential.0[1].1.0.iter().map(|(_, v)| *v).collect();
     assert_eq!(t2, vec![0.0, 0.0, 2.0]);
 
     let json: serde_json::Value = serde_json::from_str(&e.to_json()).unwrap();
@@ -69,9 +107,23 @@ fn examples_2_and_3() {
     assert_eq!(json["recommended"]["T2"], "MarkKeeper(3)");
     assert_eq!(json["potential"]["T1"]["TackleBall"], 2.0);
     let text = e.to_json();
-    let keys: Vec<&str> =
-        text.lines().filter(|l| l.starts_with("  \"")).filter_map(|l| l.trim().split('"').nth(1)).collect();
-    assert_eq!(keys, ["keeper_order", "applicable", "attacks", "defeats", "grounded", "recommended", "potential"]);
+    let keys: Vec<&str> = text
+        .lines()
+        .filter(|l| l.starts_with("  \""))
+        .filter_map(|l| l.trim().split('"').nth(1))
+        .collect();
+    assert_eq!(
+        keys,
+        [
+            "keeper_order",
+            "applicable",
+            "attacks",
+            "defeats",
+            "grounded",
+            "recommended",
+            "potential"
+        ]
+    );
 
     let dot = e.to_dot();
     assert!(dot.starts_with("digraph"));
@@ -88,7 +140,9 @@ fn examples_2_and_3() {
 fn without_values_the_grounded_extension_is_empty() {
     let valueless: String = aarl_agent::argset::BUILTIN_TOML
         .lines()
-        .filter(|l| !l.starts_with("value") && !l.starts_with("tiers") && !l.starts_with("[values]"))
+        .filter(|l| {
+            !l.starts_with("value") && !l.starts_with("tiers") && !l.starts_with("[values]")
+        })
         .map(|l| format!("{l}\n"))
         .collect();
     let set = ArgumentSet::from_toml_str(&valueless, "valueless.toml").unwrap();
@@ -98,5 +152,10 @@ fn without_values_the_grounded_extension_is_empty() {
     assert_eq!(e.defeats, e.attacks);
     assert!(e.grounded.is_empty());
     assert!(e.recommended.0.is_empty());
-    assert!(e.potential.0.iter().all(|(_, row)| row.0.iter().all(|(_, v)| *v == 0.0)));
+    assert!(
+        e.potential
+            .0
+            .iter()
+            .all(|(_, row)| row.0.iter().all(|(_, v)| *v == 0.0))
+    );
 }

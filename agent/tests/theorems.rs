@@ -42,16 +42,25 @@ fn case(n: usize, scene: &Scene) -> Case {
     let mut engine = Engine::new(&ArgumentSet::builtin(), n).unwrap();
     let f = Features::new(scene);
     let per_taker: Vec<ArgumentBits> = (0..n).map(|t| engine.applicable(&f, t)).collect();
-    let union = per_taker.iter().fold(bitset::EMPTY, |a, b| bitset::or(&a, b));
+    let union = per_taker
+        .iter()
+        .fold(bitset::EMPTY, |a, b| bitset::or(&a, b));
     let grounded = *engine.decide(&union).grounded();
-    Case { engine, per_taker, union, grounded }
+    Case {
+        engine,
+        per_taker,
+        union,
+        grounded,
+    }
 }
 
 impl Case {
     /// `Arg_ij`: taker i's applicable arguments concluding action j.
     fn arg_ij(&self, i: usize, j: usize) -> Vec<usize> {
         let c = self.engine.candidates();
-        bitset::iter(&self.per_taker[i]).filter(|&a| c.get(a).action.index() == j).collect()
+        bitset::iter(&self.per_taker[i])
+            .filter(|&a| c.get(a).action.index() == j)
+            .collect()
     }
 
     fn attacks(&self, a: usize, b: usize) -> bool {
@@ -173,10 +182,25 @@ fn theorem_3_literal_counterexample() {
     let scene = Scene::new(keepers[0], &keepers, &takers).unwrap();
     let c = case(3, &scene);
     let cands = c.engine.candidates();
-    let names = |bits: &ArgumentBits| bitset::iter(bits).map(|a| cands.qualified_name(a)).collect::<Vec<_>>();
+    let names = |bits: &ArgumentBits| {
+        bitset::iter(bits)
+            .map(|a| cands.qualified_name(a))
+            .collect::<Vec<_>>()
+    };
     assert_eq!(names(&c.per_taker[0]), ["T1:O(3)", "T1:F(3)", "T1:F(4)"]);
-    assert_eq!(names(&c.grounded), ["T1:F(4)", "T2:TK", "T3:O(3)", "T3:F(3)", "T3:A(3)", "T3:C(3)"]);
-    let (t3a3, t1o3) = (cands.find(2, "A(3)").unwrap(), cands.find(0, "O(3)").unwrap());
+    assert_eq!(
+        names(&c.grounded),
+        [
+            "T1:F(4)", "T2:TK", "T3:O(3)", "T3:F(3)", "T3:A(3)", "T3:C(3)"
+        ]
+    );
+    let (t3a3, t1o3) = (
+        cands.find(2, "A(3)").unwrap(),
+        cands.find(0, "O(3)").unwrap(),
+    );
     assert!(c.engine.defeat_relation().attacks(t3a3, t1o3));
-    assert_eq!(c.engine.decision().recommended(0), Some(aarl_protocol::TakerAction::MarkKeeper(4)));
+    assert_eq!(
+        c.engine.decision().recommended(0),
+        Some(aarl_protocol::TakerAction::MarkKeeper(4))
+    );
 }

@@ -146,3 +146,45 @@ fn bad_input_exits_2_with_a_message() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("takers"));
 }
+
+#[test]
+fn ctrl_c_stops_the_run_cleanly_with_exit_130() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let mut launcher = aarl_tests::aarl()
+        .args(["run", "--takers", "2", "--hours", "500", "--seed", "6", "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let needle = out.to_str().unwrap().to_owned();
+    let until = Instant::now() + Duration::from_secs(60);
+    let run_hex = loop {
+        assert!(Instant::now() < until, "the run did not start");
+        let procs = processes_with(&needle);
+        let rows = std::fs::read_to_string(out.join("episodes.csv")).map_or(0, |t| t.lines().count());
+        if procs.len() >= 3 && rows > 2 {
+            break run_id_of(&procs).unwrap();
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let pid = nix::unistd::Pid::from_raw(launcher.id() as i32);
+    nix::sys::signal::kill(pid, nix::sys::signal::Signal::SIGINT).unwrap();
+    let status = wait_bounded(&mut launcher, Duration::from_secs(30));
+    assert_eq!(status.code(), Some(130));
+    assert!(processes_with(&needle).is_empty(), "processes of the run are left");
+    assert!(domain_files(&run_hex).is_empty());
+    let csv = episodes_csv(&out);
+    assert!(csv.lines().count() > 2 && csv.ends_with('\n'));
+}
+
+#[test]
+fn real_time_mode_paces_cycles_at_100_ms() {
+    let dir = tempfile::tempdir().unwrap();
+    // 20 cycles: 2 s of wall clock at 100 ms per cycle.
+    let s = run_ok(dir.path(), &["--takers", "2", "--hours", "0.000556", "--realtime"]);
+    assert_eq!(u(&s, "cycles"), 20);
+    assert!(s["wall_seconds"].as_f64().unwrap() >= 1.9, "{s}");
+    assert_eq!(s["realtime"].as_bool(), Some(true));
+}

@@ -35,7 +35,9 @@ pub fn run_bins(episodes: &[Episode], cycles: u64, bin_hours: f64) -> Vec<Option
             slot.1 += 1;
         }
     }
-    sums.into_iter().map(|(s, n)| (n > 0).then(|| s / n as f64)).collect()
+    sums.into_iter()
+        .map(|(s, n)| (n > 0).then(|| s / n as f64))
+        .collect()
 }
 
 fn bin_count(cycles: u64, bin_hours: f64) -> usize {
@@ -46,7 +48,13 @@ fn bin_count(cycles: u64, bin_hours: f64) -> usize {
 
 /// Bin ends (hours) of a run of `cycles` cycles; the last bin stops at the run's end.
 fn bin_end(bin: usize, cycles: u64, bin_hours: f64) -> f64 {
-    ((bin + 1) as f64 * bin_hours).min(cycles as f64 / CYCLES_PER_HOUR)
+    tidy(((bin + 1) as f64 * bin_hours).min(cycles as f64 / CYCLES_PER_HOUR))
+}
+
+/// Rounds away the binary noise of multiples like 3 × 0.1 h, which would otherwise show as
+/// 0.30000000000000004 in the CSV and the report (a nanohour is 3.6 µs of simulated time).
+fn tidy(hours: f64) -> f64 {
+    (hours * 1e9).round() / 1e9
 }
 
 /// `(bin end hour, mean seconds)` of one run, for its own time to a threshold.
@@ -63,15 +71,20 @@ pub fn series_curve(runs: &[RunData], bin_hours: f64) -> Vec<CurvePoint> {
     let Some(cycles) = runs.iter().map(|r| r.summary.cycles).max() else {
         return Vec::new();
     };
-    let per_run: Vec<Vec<Option<f64>>> =
-        runs.iter().map(|r| run_bins(&r.episodes, r.summary.cycles, bin_hours)).collect();
+    let per_run: Vec<Vec<Option<f64>>> = runs
+        .iter()
+        .map(|r| run_bins(&r.episodes, r.summary.cycles, bin_hours))
+        .collect();
     (0..bin_count(cycles, bin_hours))
         .filter_map(|bin| {
-            let values: Vec<f64> = per_run.iter().filter_map(|r| r.get(bin).copied().flatten()).collect();
+            let values: Vec<f64> = per_run
+                .iter()
+                .filter_map(|r| r.get(bin).copied().flatten())
+                .collect();
             let end_hour = bin_end(bin, cycles, bin_hours);
             let start_hour = bin as f64 * bin_hours;
             Some(CurvePoint {
-                hour: (start_hour + end_hour) / 2.0,
+                hour: tidy((start_hour + end_hour) / 2.0),
                 end_hour,
                 mean: mean(&values)?,
                 std: sample_std(&values),
@@ -120,7 +133,10 @@ mod tests {
     use super::*;
 
     fn e(end_cycle: u64, duration_cycles: u64) -> Episode {
-        Episode { end_cycle, duration_cycles }
+        Episode {
+            end_cycle,
+            duration_cycles,
+        }
     }
 
     #[test]
@@ -130,7 +146,10 @@ mod tests {
         let bins = run_bins(&eps, 36_000, 0.5);
         assert_eq!(bins.len(), 2);
         assert!((bins[0].unwrap() - 8.0).abs() < 1e-12);
-        assert!((bins[1].unwrap() - 6.0).abs() < 1e-12, "the episode ending on the last cycle counts");
+        assert!(
+            (bins[1].unwrap() - 6.0).abs() < 1e-12,
+            "the episode ending on the last cycle counts"
+        );
         assert_eq!(run_bins(&[e(10, 10)], 54_000, 0.5), [Some(1.0), None, None]);
     }
 
@@ -140,6 +159,7 @@ mod tests {
         let bins = run_bins(&eps, 27_000, 0.5);
         assert_eq!(bins.len(), 2);
         assert_eq!(bin_end(1, 27_000, 0.5), 0.75);
+        assert_eq!(bin_end(2, 36_000, 0.1), 0.3);
     }
 
     #[test]
@@ -154,10 +174,16 @@ mod tests {
         let runs = [load_run(&a).unwrap(), load_run(&b).unwrap()];
         let curve = series_curve(&runs, 0.5);
         assert_eq!(curve.len(), 2);
-        assert_eq!((curve[0].hour, curve[0].end_hour, curve[0].runs), (0.25, 0.5, 2));
+        assert_eq!(
+            (curve[0].hour, curve[0].end_hour, curve[0].runs),
+            (0.25, 0.5, 2)
+        );
         assert!((curve[0].mean - 7.0).abs() < 1e-12);
         assert!((curve[0].std.unwrap() - 18f64.sqrt()).abs() < 1e-12);
-        assert_eq!((curve[1].hour, curve[1].runs, curve[1].std), (0.75, 1, None));
+        assert_eq!(
+            (curve[1].hour, curve[1].runs, curve[1].std),
+            (0.75, 1, None)
+        );
         assert!((curve[1].mean - 6.0).abs() < 1e-12);
         assert_eq!(run_points(&runs[0], 0.5), [(0.5, 10.0), (1.0, 6.0)]);
     }
@@ -166,9 +192,27 @@ mod tests {
     fn csv_has_the_contract_columns_first() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("curves.csv");
-        let plan = super::super::plan::Plan::from_preset(super::super::plan::Preset::Fig4Two, Default::default()).unwrap();
-        let pts = [CurvePoint { hour: 0.25, end_hour: 0.5, mean: 7.0, std: Some(1.5), runs: 2 },
-            CurvePoint { hour: 0.75, end_hour: 1.0, mean: 6.0, std: None, runs: 1 }];
+        let plan = super::super::plan::Plan::from_preset(
+            super::super::plan::Preset::Fig4Two,
+            Default::default(),
+        )
+        .unwrap();
+        let pts = [
+            CurvePoint {
+                hour: 0.25,
+                end_hour: 0.5,
+                mean: 7.0,
+                std: Some(1.5),
+                runs: 2,
+            },
+            CurvePoint {
+                hour: 0.75,
+                end_hour: 1.0,
+                mean: 6.0,
+                std: None,
+                runs: 1,
+            },
+        ];
         write_csv(&path, &[(&plan.series[0], &pts)]).unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
         assert_eq!(

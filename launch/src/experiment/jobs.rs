@@ -36,10 +36,15 @@ pub struct Job {
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum Outcome {
-    Finished { wall_seconds: f64 },
+    Finished {
+        wall_seconds: f64,
+    },
     /// The run failed; `bad_input` when `aarl run` rejected its input (exit code 2), which every
     /// further run would repeat.
-    Failed { reason: String, bad_input: bool },
+    Failed {
+        reason: String,
+        bad_input: bool,
+    },
     /// Stopped by Ctrl-C while it ran.
     Interrupted,
     /// Not started: the experiment was interrupted, or a run rejected its input.
@@ -52,7 +57,10 @@ const EXIT_BAD_INPUT: i32 = 2;
 #[derive(Debug, thiserror::Error)]
 pub enum JobsError {
     #[error("{path}: {source}")]
-    Io { path: String, source: std::io::Error },
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
     #[error(
         "{dir} holds a finished run with other settings ({what}); give another --out or remove that folder"
     )]
@@ -60,7 +68,10 @@ pub enum JobsError {
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> JobsError + '_ {
-    move |source| JobsError::Io { path: path.display().to_string(), source }
+    move |source| JobsError::Io {
+        path: path.display().to_string(),
+        source,
+    }
 }
 
 /// The plan's runs split into those already finished in `out` and jobs for the others. The
@@ -77,22 +88,34 @@ pub fn prepare(out: &Path, plan: &Plan) -> Result<(Vec<RunSpec>, Vec<Job>), Jobs
             let old_config = std::fs::read_to_string(&config_path).unwrap_or_default();
             let mut what = Vec::new();
             if summary.strategy != series.strategy {
-                what.push(format!("strategy {} instead of {}", summary.strategy, series.strategy));
+                what.push(format!(
+                    "strategy {} instead of {}",
+                    summary.strategy, series.strategy
+                ));
             }
             if summary.takers != series.takers {
-                what.push(format!("{} takers instead of {}", summary.takers, series.takers));
+                what.push(format!(
+                    "{} takers instead of {}",
+                    summary.takers, series.takers
+                ));
             }
             if summary.seed != spec.seed {
                 what.push(format!("seed {} instead of {}", summary.seed, spec.seed));
             }
             if (summary.simulated_hours - series.hours).abs() > 1e-6 {
-                what.push(format!("{} hours instead of {}", summary.simulated_hours, series.hours));
+                what.push(format!(
+                    "{} hours instead of {}",
+                    summary.simulated_hours, series.hours
+                ));
             }
             if old_config != config {
                 what.push(format!("a different {CONFIG_IN}"));
             }
             if !what.is_empty() {
-                return Err(JobsError::Conflict { dir: dir.display().to_string(), what: what.join(", ") });
+                return Err(JobsError::Conflict {
+                    dir: dir.display().to_string(),
+                    what: what.join(", "),
+                });
             }
             done.push(spec);
             continue;
@@ -114,7 +137,12 @@ pub fn prepare(out: &Path, plan: &Plan) -> Result<(Vec<RunSpec>, Vec<Job>), Jobs
         if let Some(t) = plan.transport {
             flag("--transport", t.as_str().into());
         }
-        args.extend(["--config".into(), config_path.into_os_string(), "--out".into(), dir.clone().into_os_string()]);
+        args.extend([
+            "--config".into(),
+            config_path.into_os_string(),
+            "--out".into(),
+            dir.clone().into_os_string(),
+        ]);
         jobs.push(Job {
             name: spec.dir.display().to_string(),
             dir,
@@ -127,7 +155,13 @@ pub fn prepare(out: &Path, plan: &Plan) -> Result<(Vec<RunSpec>, Vec<Job>), Jobs
 
 /// Runs `program job.args` for every job, `parallel` at a time, and returns each job's outcome
 /// in job order. Once `stop` is set (Ctrl-C) or a run rejects its input, no further job starts.
-pub fn run_all(program: &Path, jobs: &[Job], parallel: usize, resumed: usize, stop: &AtomicBool) -> Vec<Outcome> {
+pub fn run_all(
+    program: &Path,
+    jobs: &[Job],
+    parallel: usize,
+    resumed: usize,
+    stop: &AtomicBool,
+) -> Vec<Outcome> {
     let abort = AtomicBool::new(false);
     let total_runs = jobs.len() + resumed;
     let bar = progress_bar(jobs.iter().map(|j| j.cycles).sum());
@@ -153,7 +187,8 @@ pub fn run_all(program: &Path, jobs: &[Job], parallel: usize, resumed: usize, st
     bar.set_message(message(0, 0));
 
     std::thread::scope(|scope| {
-        let (running_ref, done_ref, all_done_ref, bar_ref) = (&running, &done_cycles, &all_done, &bar);
+        let (running_ref, done_ref, all_done_ref, bar_ref) =
+            (&running, &done_cycles, &all_done, &bar);
         scope.spawn(move || {
             let mut forwarded = false;
             while !all_done_ref.load(Ordering::SeqCst) {
@@ -170,7 +205,8 @@ pub fn run_all(program: &Path, jobs: &[Job], parallel: usize, resumed: usize, st
                     .iter()
                     .flatten()
                     .filter_map(|&(i, _)| {
-                        results::last_end_cycle(&jobs[i].dir.join(EPISODES)).map(|c| c.min(jobs[i].cycles))
+                        results::last_end_cycle(&jobs[i].dir.join(EPISODES))
+                            .map(|c| c.min(jobs[i].cycles))
                     })
                     .sum();
                 bar_ref.set_position(done_ref.load(Ordering::SeqCst) + partial);
@@ -179,15 +215,27 @@ pub fn run_all(program: &Path, jobs: &[Job], parallel: usize, resumed: usize, st
         });
         let workers: Vec<_> = (0..workers)
             .map(|slot| {
-                let (next, finished, failed, done_cycles, running, outcomes, bar, abort) =
-                    (&next, &finished, &failed, &done_cycles, &running, &outcomes, &bar, &abort);
+                let (next, finished, failed, done_cycles, running, outcomes, bar, abort) = (
+                    &next,
+                    &finished,
+                    &failed,
+                    &done_cycles,
+                    &running,
+                    &outcomes,
+                    &bar,
+                    &abort,
+                );
                 scope.spawn(move || {
                     while !stop.load(Ordering::SeqCst) && !abort.load(Ordering::SeqCst) {
                         let i = next.fetch_add(1, Ordering::SeqCst);
                         let Some(job) = jobs.get(i) else { break };
-                        let outcome = run_one(program, job, stop, |pid| lock(running)[slot] = Some((i, pid)));
+                        let outcome = run_one(program, job, stop, |pid| {
+                            lock(running)[slot] = Some((i, pid))
+                        });
                         lock(running)[slot] = None;
                         done_cycles.fetch_add(job.cycles, Ordering::SeqCst);
+                        // Counting and printing under one lock keeps the lines in order.
+                        let mut outcomes = lock(outcomes);
                         let n = finished.fetch_add(1, Ordering::SeqCst) + 1;
                         let line = match &outcome {
                             Outcome::Failed { reason, bad_input } => {
@@ -195,7 +243,11 @@ pub fn run_all(program: &Path, jobs: &[Job], parallel: usize, resumed: usize, st
                                 if *bad_input {
                                     abort.store(true, Ordering::SeqCst);
                                 }
-                                let then = if *bad_input { "; it rejected its input, so no further run starts" } else { "" };
+                                let then = if *bad_input {
+                                    "; it rejected its input, so no further run starts"
+                                } else {
+                                    ""
+                                };
                                 Some(format!("run {} failed: {reason}{then}", job.name))
                             }
                             Outcome::Finished { wall_seconds } if bar.is_hidden() => Some(format!(
@@ -209,7 +261,7 @@ pub fn run_all(program: &Path, jobs: &[Job], parallel: usize, resumed: usize, st
                             say(bar, &line);
                         }
                         bar.set_message(message(n, failed.load(Ordering::SeqCst)));
-                        lock(outcomes)[i] = outcome;
+                        outcomes[i] = outcome;
                     }
                 })
             })
@@ -222,7 +274,9 @@ pub fn run_all(program: &Path, jobs: &[Job], parallel: usize, resumed: usize, st
     });
     bar.set_position(done_cycles.load(Ordering::SeqCst));
     bar.finish();
-    outcomes.into_inner().unwrap_or_else(std::sync::PoisonError::into_inner)
+    outcomes
+        .into_inner()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
 fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
@@ -286,8 +340,15 @@ fn run_one(program: &Path, job: &Job, stop: &AtomicBool, started: impl FnOnce(u3
     let (why, bad_input) = match status {
         Err(e) => (format!("could not start {}: {e}", program.display()), false),
         Ok(s) if s.success() => match results::read_summary(&job.dir.join(SUMMARY)) {
-            Ok(summary) => return Outcome::Finished { wall_seconds: summary.wall_seconds },
-            Err(e) => (format!("it exited successfully but left no valid summary ({e})"), false),
+            Ok(summary) => {
+                return Outcome::Finished {
+                    wall_seconds: summary.wall_seconds,
+                };
+            }
+            Err(e) => (
+                format!("it exited successfully but left no valid summary ({e})"),
+                false,
+            ),
         },
         Ok(_) if stop.load(Ordering::SeqCst) => return Outcome::Interrupted,
         Ok(s) => (describe(s), s.code() == Some(EXIT_BAD_INPUT)),
@@ -298,7 +359,10 @@ fn run_one(program: &Path, job: &Job, stop: &AtomicBool, started: impl FnOnce(u3
 /// Asks a run to stop the way Ctrl-C does (it shuts its processes down and exits 130).
 fn terminate(pid: u32) {
     if let Ok(pid) = i32::try_from(pid) {
-        let _ = nix::sys::signal::kill(nix::unistd::Pid::from_raw(pid), nix::sys::signal::Signal::SIGTERM);
+        let _ = nix::sys::signal::kill(
+            nix::unistd::Pid::from_raw(pid),
+            nix::sys::signal::Signal::SIGTERM,
+        );
     }
 }
 
@@ -319,7 +383,11 @@ fn tail(log: &Path) -> String {
         return String::new();
     }
     let last = &lines[lines.len().saturating_sub(3)..];
-    format!("; {} ends with:\n    {}", log.display(), last.join("\n    "))
+    format!(
+        "; {} ends with:\n    {}",
+        log.display(),
+        last.join("\n    ")
+    )
 }
 
 #[cfg(test)]
@@ -337,31 +405,78 @@ mod tests {
     #[test]
     fn prepare_skips_finished_runs_and_restarts_unfinished_ones() {
         let out = tempfile::tempdir().unwrap();
-        let p = plan("takers = 2\nstrategies = [\"aarl\", \"sarsa\"]\nruns = 2\nhours = 0.5\ntransport = \"in-process\"\n[run]\nlearner = { alpha = 0.1 }");
+        let p = plan(
+            "takers = 2\nstrategies = [\"aarl\", \"sarsa\"]\nruns = 2\nhours = 0.5\ntransport = \"in-process\"\n[run]\nlearner = { alpha = 0.1 }",
+        );
         let (done, jobs) = prepare(out.path(), &p).unwrap();
         assert!(done.is_empty());
         assert_eq!(jobs.len(), 4);
-        let args: Vec<String> = jobs[1].args.iter().map(|a| a.to_string_lossy().into_owned()).collect();
+        let args: Vec<String> = jobs[1]
+            .args
+            .iter()
+            .map(|a| a.to_string_lossy().into_owned())
+            .collect();
         let dir = out.path().join("aarl-2t-s2");
         assert_eq!(
             args,
             [
-                "run", "--takers", "2", "--strategy", "aarl", "--hours", "0.5", "--seed", "2", "--transport", "in-process",
-                "--config", &dir.join(CONFIG_IN).display().to_string(), "--out", &dir.display().to_string()
+                "run",
+                "--takers",
+                "2",
+                "--strategy",
+                "aarl",
+                "--hours",
+                "0.5",
+                "--seed",
+                "2",
+                "--transport",
+                "in-process",
+                "--config",
+                &dir.join(CONFIG_IN).display().to_string(),
+                "--out",
+                &dir.display().to_string()
             ]
         );
         assert_eq!(jobs[1].cycles, 18_000);
-        assert_eq!(std::fs::read_to_string(dir.join(CONFIG_IN)).unwrap(), "[learner]\nalpha = 0.1\n");
+        assert_eq!(
+            std::fs::read_to_string(dir.join(CONFIG_IN)).unwrap(),
+            "[learner]\nalpha = 0.1\n"
+        );
 
         // aarl-2t-s1 finished; sarsa-2t-s1 was interrupted (episodes but no summary).
-        fixtures::write_run(&out.path().join("aarl-2t-s1"), "aarl", 2, 1, 18_000, &[(50, 50)]);
+        fixtures::write_run(
+            &out.path().join("aarl-2t-s1"),
+            "aarl",
+            2,
+            1,
+            18_000,
+            &[(50, 50)],
+        );
         let partial = out.path().join("sarsa-2t-s1");
-        std::fs::write(partial.join(EPISODES), "episode,start_cycle,end_cycle,duration_cycles,end_reason\n").unwrap();
+        std::fs::write(
+            partial.join(EPISODES),
+            "episode,start_cycle,end_cycle,duration_cycles,end_reason\n",
+        )
+        .unwrap();
         let (done, jobs) = prepare(out.path(), &p).unwrap();
-        assert_eq!(done.iter().map(|s| s.dir.display().to_string()).collect::<Vec<_>>(), ["aarl-2t-s1"]);
-        assert_eq!(jobs.iter().map(|j| j.name.as_str()).collect::<Vec<_>>(), ["aarl-2t-s2", "sarsa-2t-s1", "sarsa-2t-s2"]);
-        assert!(!partial.join(EPISODES).exists(), "an unfinished run starts from a clean folder");
-        assert!(out.path().join("aarl-2t-s1").join(SUMMARY).exists(), "a finished run is left alone");
+        assert_eq!(
+            done.iter()
+                .map(|s| s.dir.display().to_string())
+                .collect::<Vec<_>>(),
+            ["aarl-2t-s1"]
+        );
+        assert_eq!(
+            jobs.iter().map(|j| j.name.as_str()).collect::<Vec<_>>(),
+            ["aarl-2t-s2", "sarsa-2t-s1", "sarsa-2t-s2"]
+        );
+        assert!(
+            !partial.join(EPISODES).exists(),
+            "an unfinished run starts from a clean folder"
+        );
+        assert!(
+            out.path().join("aarl-2t-s1").join(SUMMARY).exists(),
+            "a finished run is left alone"
+        );
     }
 
     #[test]
@@ -369,9 +484,21 @@ mod tests {
         let out = tempfile::tempdir().unwrap();
         let p = plan("strategies = [\"aarl\"]\nruns = 1\nhours = 0.5");
         prepare(out.path(), &p).unwrap();
-        fixtures::write_run(&out.path().join("aarl-2t-s1"), "aarl", 2, 1, 36_000, &[(50, 50)]);
+        fixtures::write_run(
+            &out.path().join("aarl-2t-s1"),
+            "aarl",
+            2,
+            1,
+            36_000,
+            &[(50, 50)],
+        );
         let err = prepare(out.path(), &p).unwrap_err().to_string();
-        assert!(err.contains("aarl-2t-s1 holds a finished run with other settings (1 hours instead of 0.5)"), "{err}");
+        assert!(
+            err.contains(
+                "aarl-2t-s1 holds a finished run with other settings (1 hours instead of 0.5)"
+            ),
+            "{err}"
+        );
         let changed = plan("strategies = [\"aarl\"]\nruns = 1\nhours = 1\n[run]\nx = 1");
         let err = prepare(out.path(), &changed).unwrap_err().to_string();
         assert!(err.contains("a different config-in.toml"), "{err}");
@@ -379,7 +506,9 @@ mod tests {
 
     /// A shell stands in for `aarl run`: `$9` is the seed, `${13}` the run folder.
     fn shell_jobs(out: &Path, runs: u32) -> Vec<Job> {
-        let p = plan(&format!("strategies = [\"sarsa\"]\nruns = {runs}\nhours = 0.01"));
+        let p = plan(&format!(
+            "strategies = [\"sarsa\"]\nruns = {runs}\nhours = 0.01"
+        ));
         let (_, jobs) = prepare(out, &p).unwrap();
         let script = r#"
 dir="${13}"
@@ -405,8 +534,14 @@ printf '{"takers":2,"strategy":"sarsa","seed":%s,"simulated_hours":0.01,"cycles"
         assert_eq!(outcomes.len(), 4);
         assert_eq!(outcomes[0], Outcome::Finished { wall_seconds: 0.25 });
         match &outcomes[1] {
-            Outcome::Failed { reason, bad_input: false } => {
-                assert!(reason.starts_with("exit code 1;") && reason.ends_with("deadline passed"), "{reason}");
+            Outcome::Failed {
+                reason,
+                bad_input: false,
+            } => {
+                assert!(
+                    reason.starts_with("exit code 1;") && reason.ends_with("deadline passed"),
+                    "{reason}"
+                );
             }
             other => panic!("seed 2 should fail, got {other:?}"),
         }
@@ -427,8 +562,16 @@ printf '{"takers":2,"strategy":"sarsa","seed":%s,"simulated_hours":0.01,"cycles"
     fn a_missing_program_fails_the_run() {
         let out = tempfile::tempdir().unwrap();
         let jobs = shell_jobs(out.path(), 1);
-        let outcomes = run_all(Path::new("/nonexistent/aarl"), &jobs, 1, 0, &AtomicBool::new(false));
-        assert!(matches!(&outcomes[0], Outcome::Failed { reason, .. } if reason.starts_with("could not start /nonexistent/aarl")));
+        let outcomes = run_all(
+            Path::new("/nonexistent/aarl"),
+            &jobs,
+            1,
+            0,
+            &AtomicBool::new(false),
+        );
+        assert!(
+            matches!(&outcomes[0], Outcome::Failed { reason, .. } if reason.starts_with("could not start /nonexistent/aarl"))
+        );
     }
 
     #[test]
@@ -448,7 +591,14 @@ printf '{"takers":2,"strategy":"sarsa","seed":%s,"simulated_hours":0.01,"cycles"
             });
             run_all(Path::new("/bin/sh"), &jobs, 2, 0, &stop)
         });
-        assert_eq!(outcomes, [Outcome::Interrupted, Outcome::Interrupted, Outcome::NotStarted]);
+        assert_eq!(
+            outcomes,
+            [
+                Outcome::Interrupted,
+                Outcome::Interrupted,
+                Outcome::NotStarted
+            ]
+        );
     }
 
     #[test]
@@ -460,9 +610,19 @@ printf '{"takers":2,"strategy":"sarsa","seed":%s,"simulated_hours":0.01,"cycles"
         }
         let outcomes = run_all(Path::new("/bin/sh"), &jobs, 1, 0, &AtomicBool::new(false));
         match &outcomes[0] {
-            Outcome::Failed { reason, bad_input: true } => assert!(reason.ends_with("unknown field `alpah`"), "{reason}"),
+            Outcome::Failed {
+                reason,
+                bad_input: true,
+            } => assert!(reason.ends_with("unknown field `alpah`"), "{reason}"),
             other => panic!("expected a bad-input failure, got {other:?}"),
         }
-        assert_eq!(outcomes[1..], [Outcome::NotStarted, Outcome::NotStarted, Outcome::NotStarted]);
+        assert_eq!(
+            outcomes[1..],
+            [
+                Outcome::NotStarted,
+                Outcome::NotStarted,
+                Outcome::NotStarted
+            ]
+        );
     }
 }

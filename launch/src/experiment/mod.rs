@@ -44,7 +44,11 @@ pub struct ExperimentArgs {
 }
 
 pub fn main(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
-    let overrides = Overrides { runs: args.runs, hours: args.hours, transport: args.transport };
+    let overrides = Overrides {
+        runs: args.runs,
+        hours: args.hours,
+        transport: args.transport,
+    };
     let plan = match (&args.preset, &args.config) {
         (Some(preset), _) => Plan::from_preset(*preset, overrides),
         (None, Some(path)) => Plan::from_file(path, overrides),
@@ -61,9 +65,15 @@ pub fn main(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
         eprintln!("aarl: --jobs must be at least 1");
         return Ok(ExitCode::from(2));
     }
-    let out = args.out.clone().unwrap_or_else(|| Path::new("experiments").join(&plan.name));
-    let parallel = args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
-    let exe = std::env::current_exe().map_err(|e| anyhow::anyhow!("cannot find the aarl executable: {e}"))?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("experiments").join(&plan.name));
+    let parallel = args
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
+    let exe = std::env::current_exe()
+        .map_err(|e| anyhow::anyhow!("cannot find the aarl executable: {e}"))?;
     let stop = Arc::new(AtomicBool::new(false));
     for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
         signal_hook::flag::register(sig, Arc::clone(&stop))
@@ -74,7 +84,13 @@ pub fn main(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
 
 /// Runs what is left of `plan` in `out` with `program` (the `aarl` executable), then writes the
 /// curves, plots and report from every finished run.
-fn run_experiment(plan: &Plan, out: &Path, program: &Path, parallel: usize, stop: &AtomicBool) -> anyhow::Result<ExitCode> {
+fn run_experiment(
+    plan: &Plan,
+    out: &Path,
+    program: &Path,
+    parallel: usize,
+    stop: &AtomicBool,
+) -> anyhow::Result<ExitCode> {
     let started = Instant::now();
     std::fs::create_dir_all(out).map_err(|e| anyhow::anyhow!("{}: {e}", out.display()))?;
     let plan_path = out.join("experiment.json");
@@ -102,15 +118,26 @@ fn run_experiment(plan: &Plan, out: &Path, program: &Path, parallel: usize, stop
         .iter()
         .zip(&outcomes)
         .filter_map(|(job, outcome)| match outcome {
-            jobs::Outcome::Failed { reason, .. } => {
-                Some(report::FailedRun { dir: job.name.clone(), reason: reason.clone() })
-            }
+            jobs::Outcome::Failed { reason, .. } => Some(report::FailedRun {
+                dir: job.name.clone(),
+                reason: reason.clone(),
+            }),
             _ => None,
         })
         .collect();
-    let bad_input = outcomes.iter().any(|o| matches!(o, jobs::Outcome::Failed { bad_input: true, .. }));
+    let bad_input = outcomes.iter().any(|o| {
+        matches!(
+            o,
+            jobs::Outcome::Failed {
+                bad_input: true,
+                ..
+            }
+        )
+    });
     let interrupted = !bad_input
-        && outcomes.iter().any(|o| matches!(o, jobs::Outcome::NotStarted | jobs::Outcome::Interrupted));
+        && outcomes
+            .iter()
+            .any(|o| matches!(o, jobs::Outcome::NotStarted | jobs::Outcome::Interrupted));
 
     let mut per_series: Vec<Vec<results::RunData>> = vec![Vec::new(); plan.series.len()];
     for spec in plan.runs() {
@@ -119,14 +146,27 @@ fn run_experiment(plan: &Plan, out: &Path, program: &Path, parallel: usize, stop
             per_series[spec.series].push(results::load_run(&dir)?);
         }
     }
-    let curves: Vec<Vec<curves::CurvePoint>> =
-        per_series.iter().map(|runs| curves::series_curve(runs, plan.bin_hours)).collect();
-    let rows: Vec<(&plan::Series, &[curves::CurvePoint])> =
-        plan.series.iter().zip(&curves).map(|(s, c)| (s, c.as_slice())).collect();
+    let curves: Vec<Vec<curves::CurvePoint>> = per_series
+        .iter()
+        .map(|runs| curves::series_curve(runs, plan.bin_hours))
+        .collect();
+    let rows: Vec<(&plan::Series, &[curves::CurvePoint])> = plan
+        .series
+        .iter()
+        .zip(&curves)
+        .map(|(s, c)| (s, c.as_slice()))
+        .collect();
     let csv_path = out.join("curves.csv");
-    curves::write_csv(&csv_path, &rows).map_err(|e| anyhow::anyhow!("{}: {e}", csv_path.display()))?;
+    curves::write_csv(&csv_path, &rows)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", csv_path.display()))?;
 
-    let summary = report::summarise(plan, &per_series, &curves, failed, started.elapsed().as_secs_f64());
+    let summary = report::summarise(
+        plan,
+        &per_series,
+        &curves,
+        failed,
+        started.elapsed().as_secs_f64(),
+    );
     let panels: Vec<plot::Panel<'_>> = plan
         .taker_counts()
         .into_iter()
@@ -148,11 +188,17 @@ fn run_experiment(plan: &Plan, out: &Path, program: &Path, parallel: usize, stop
         })
         .collect();
     plot::write_plots(&out.join("curves.svg"), &out.join("curves.png"), &panels)?;
-    write_atomically(&out.join("summary.json"), &(serde_json::to_string_pretty(&summary)? + "\n"))?;
+    write_atomically(
+        &out.join("summary.json"),
+        &(serde_json::to_string_pretty(&summary)? + "\n"),
+    )?;
     let md = report::markdown(&summary);
     write_atomically(&out.join("report.md"), &md)?;
     println!("{md}");
-    eprintln!("wrote {}/{{report.md,summary.json,curves.csv,curves.svg,curves.png}}", out.display());
+    eprintln!(
+        "wrote {}/{{report.md,summary.json,curves.csv,curves.svg,curves.png}}",
+        out.display()
+    );
 
     Ok(if bad_input {
         eprintln!("aarl: a run rejected its input; fix the experiment's [run] settings and rerun");
@@ -163,7 +209,11 @@ fn run_experiment(plan: &Plan, out: &Path, program: &Path, parallel: usize, stop
     } else if summary.runs_failed.is_empty() {
         ExitCode::SUCCESS
     } else {
-        eprintln!("aarl: {} of {} runs failed (see report.md)", summary.runs_failed.len(), summary.runs_planned);
+        eprintln!(
+            "aarl: {} of {} runs failed (see report.md)",
+            summary.runs_failed.len(),
+            summary.runs_planned
+        );
         ExitCode::from(1)
     })
 }
@@ -209,24 +259,55 @@ printf '{"takers":2,"strategy":"%s","seed":%s,"simulated_hours":1,"cycles":36000
 
         let code = run_experiment(&plan, &out, &script, 2, &AtomicBool::new(false)).unwrap();
         assert_eq!(code, ExitCode::SUCCESS);
-        for f in ["curves.csv", "curves.svg", "curves.png", "summary.json", "report.md", "experiment.json"] {
+        for f in [
+            "curves.csv",
+            "curves.svg",
+            "curves.png",
+            "summary.json",
+            "report.md",
+            "experiment.json",
+        ] {
             assert!(std::fs::metadata(out.join(f)).unwrap().len() > 0, "{f}");
         }
         let csv = std::fs::read_to_string(out.join("curves.csv")).unwrap();
         assert_eq!(csv.lines().count(), 1 + 3 * 4);
-        let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
         assert_eq!(summary["runs_completed"], 9);
-        assert!(summary["comparisons"][0]["welch"]["p_value"].as_f64().unwrap() < 0.05);
+        assert!(
+            summary["comparisons"][0]["welch"]["p_value"]
+                .as_f64()
+                .unwrap()
+                < 0.05
+        );
 
         // Rerunning skips everything: a program that always fails is never called.
-        let code = run_experiment(&plan, &out, Path::new("/bin/false"), 2, &AtomicBool::new(false)).unwrap();
+        let code = run_experiment(
+            &plan,
+            &out,
+            Path::new("/bin/false"),
+            2,
+            &AtomicBool::new(false),
+        )
+        .unwrap();
         assert_eq!(code, ExitCode::SUCCESS);
         // One run lost its summary: only that one runs again, and it fails.
         std::fs::remove_file(out.join("sarsa-2t-s2/summary.json")).unwrap();
-        let code = run_experiment(&plan, &out, Path::new("/bin/false"), 2, &AtomicBool::new(false)).unwrap();
+        let code = run_experiment(
+            &plan,
+            &out,
+            Path::new("/bin/false"),
+            2,
+            &AtomicBool::new(false),
+        )
+        .unwrap();
         assert_eq!(code, ExitCode::from(1));
         let report = std::fs::read_to_string(out.join("report.md")).unwrap();
-        assert!(report.contains("Runs finished: 8 of 9 (1 failed, listed below)"), "{report}");
+        assert!(
+            report.contains("Runs finished: 8 of 9 (1 failed, listed below)"),
+            "{report}"
+        );
         assert!(report.contains("- `sarsa-2t-s2`: exit code 1"), "{report}");
     }
 }

@@ -9,8 +9,15 @@ use std::path::{Path, PathBuf};
 use toml::{Spanned, Table, Value};
 
 /// Every strategy `aarl run --strategy` accepts.
-pub const STRATEGIES: [&str; 7] =
-    ["aarl", "sarsa", "hand-coded", "keepaway", "separation", "role", "combined"];
+pub const STRATEGIES: [&str; 7] = [
+    "aarl",
+    "sarsa",
+    "hand-coded",
+    "keepaway",
+    "separation",
+    "role",
+    "combined",
+];
 /// Strategies that do not learn: their level is constant, drawn as a horizontal line.
 pub const FIXED_STRATEGIES: [&str; 2] = ["hand-coded", "keepaway"];
 /// The strategy compared against every other one in the report.
@@ -138,23 +145,39 @@ pub struct RunSpec {
 #[derive(Debug, thiserror::Error)]
 pub enum PlanError {
     #[error("{file}: {source}")]
-    Read { file: String, source: std::io::Error },
+    Read {
+        file: String,
+        source: std::io::Error,
+    },
     #[error("{file}:{line}: {message}")]
-    At { file: String, line: usize, message: String },
+    At {
+        file: String,
+        line: usize,
+        message: String,
+    },
     #[error("{0}")]
     Invalid(String),
 }
 
 impl Plan {
     pub fn from_preset(preset: Preset, overrides: Overrides) -> Result<Plan, PlanError> {
-        parse(preset.text(), &format!("preset {}", preset.name()), preset.name(), overrides)
+        parse(
+            preset.text(),
+            &format!("preset {}", preset.name()),
+            preset.name(),
+            overrides,
+        )
     }
 
     pub fn from_file(path: &Path, overrides: Overrides) -> Result<Plan, PlanError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| PlanError::Read { file: file.clone(), source })?;
-        let stem = path.file_stem().map_or("experiment".into(), |s| s.to_string_lossy());
+        let text = std::fs::read_to_string(path).map_err(|source| PlanError::Read {
+            file: file.clone(),
+            source,
+        })?;
+        let stem = path
+            .file_stem()
+            .map_or("experiment".into(), |s| s.to_string_lossy());
         parse(&text, &file, &stem, overrides)
     }
 
@@ -165,7 +188,12 @@ impl Plan {
             for index in 0..self.runs {
                 let seed = self.base_seed + u64::from(index);
                 let name = format!("{}-{}t-s{seed}", series.strategy, series.takers);
-                out.push(RunSpec { series: i, index, seed, dir: series.folder.join(name) });
+                out.push(RunSpec {
+                    series: i,
+                    index,
+                    seed,
+                    dir: series.folder.join(name),
+                });
             }
         }
         out
@@ -218,11 +246,19 @@ struct Source<'a> {
 impl Source<'_> {
     fn line(&self, offset: usize) -> usize {
         let end = offset.min(self.text.len());
-        self.text.as_bytes()[..end].iter().filter(|&&b| b == b'\n').count() + 1
+        self.text.as_bytes()[..end]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count()
+            + 1
     }
 
     fn at(&self, span: std::ops::Range<usize>, message: impl Into<String>) -> PlanError {
-        PlanError::At { file: self.file.into(), line: self.line(span.start), message: message.into() }
+        PlanError::At {
+            file: self.file.into(),
+            line: self.line(span.start),
+            message: message.into(),
+        }
     }
 }
 
@@ -269,7 +305,10 @@ fn parse(text: &str, file: &str, default_name: &str, ov: Overrides) -> Result<Pl
             for s in list.get_ref() {
                 check_strategy(&src, s)?;
                 if out.contains(s.get_ref()) {
-                    return Err(src.at(s.span(), format!("strategy `{}` is listed twice", s.get_ref())));
+                    return Err(src.at(
+                        s.span(),
+                        format!("strategy `{}` is listed twice", s.get_ref()),
+                    ));
                 }
                 out.push(s.get_ref().clone());
             }
@@ -294,13 +333,18 @@ fn parse(text: &str, file: &str, default_name: &str, ov: Overrides) -> Result<Pl
 
     let hours = match ov.hours {
         Some(h) if !(h.is_finite() && h > 0.0) => {
-            return Err(PlanError::Invalid(format!("--hours must be positive, not {h}")));
+            return Err(PlanError::Invalid(format!(
+                "--hours must be positive, not {h}"
+            )));
         }
         Some(h) => h,
         None => positive(&src, f.hours.as_ref(), "hours")?.unwrap_or(20.0),
     };
-    let fixed_hours = positive(&src, f.fixed_hours.as_ref(), "fixed_hours")?.unwrap_or(hours).min(hours);
-    let final_fraction = positive(&src, f.final_fraction.as_ref(), "final_fraction")?.unwrap_or(0.1);
+    let fixed_hours = positive(&src, f.fixed_hours.as_ref(), "fixed_hours")?
+        .unwrap_or(hours)
+        .min(hours);
+    let final_fraction =
+        positive(&src, f.final_fraction.as_ref(), "final_fraction")?.unwrap_or(0.1);
     if final_fraction > 1.0 {
         let span = f.final_fraction.as_ref().map_or(0..0, Spanned::span);
         return Err(src.at(span, "`final_fraction` must be at most 1"));
@@ -327,7 +371,10 @@ fn parse(text: &str, file: &str, default_name: &str, ov: Overrides) -> Result<Pl
                 if !strategies.contains(s.get_ref()) {
                     return Err(src.at(
                         s.span(),
-                        format!("`{}` in sweep_strategies is not one of this experiment's strategies", s.get_ref()),
+                        format!(
+                            "`{}` in sweep_strategies is not one of this experiment's strategies",
+                            s.get_ref()
+                        ),
                     ));
                 }
                 out.push(s.get_ref().clone());
@@ -343,9 +390,14 @@ fn parse(text: &str, file: &str, default_name: &str, ov: Overrides) -> Result<Pl
     for &n in &takers {
         for strategy in &strategies {
             let learning = !FIXED_STRATEGIES.contains(&strategy.as_str());
-            let swept = sweep_only.as_ref().is_none_or(|only| only.contains(strategy));
-            let assignments: &[Vec<(usize, usize)>] =
-                if swept && !axes.is_empty() { &variants } else { &[] };
+            let swept = sweep_only
+                .as_ref()
+                .is_none_or(|only| only.contains(strategy));
+            let assignments: &[Vec<(usize, usize)>] = if swept && !axes.is_empty() {
+                &variants
+            } else {
+                &[]
+            };
             if assignments.is_empty() {
                 let h = if learning { hours } else { fixed_hours };
                 series.push(Series {
@@ -368,18 +420,30 @@ fn parse(text: &str, file: &str, default_name: &str, ov: Overrides) -> Result<Pl
                     let v = &a.values[value];
                     parts.push(format!("{}={}", a.key, show(v)));
                     if a.key == "hours" {
-                        h = v.as_float().or_else(|| v.as_integer().map(|i| i as f64)).unwrap_or(h);
+                        h = v
+                            .as_float()
+                            .or_else(|| v.as_integer().map(|i| i as f64))
+                            .unwrap_or(h);
                         if !learning {
                             h = h.min(fixed_hours);
                         }
                     } else {
-                        set_path(&mut cfg, &a.key).map_err(|m| src.at(a.span.clone(), m))?
+                        set_path(&mut cfg, &a.key)
+                            .map_err(|m| src.at(a.span.clone(), m))?
                             .clone_from(v);
                     }
                 }
                 let variant = parts.join(",");
                 let folder = PathBuf::from(slug(&variant));
-                series.push(Series { strategy: strategy.clone(), takers: n, variant, hours: h, learning, config: cfg, folder });
+                series.push(Series {
+                    strategy: strategy.clone(),
+                    takers: n,
+                    variant,
+                    hours: h,
+                    learning,
+                    config: cfg,
+                    folder,
+                });
             }
         }
     }
@@ -424,16 +488,27 @@ fn check_strategy(src: &Source<'_>, s: &Spanned<String>) -> Result<(), PlanError
     } else {
         Err(src.at(
             s.span(),
-            format!("unknown strategy `{}` (expected one of: {})", s.get_ref(), STRATEGIES.join(", ")),
+            format!(
+                "unknown strategy `{}` (expected one of: {})",
+                s.get_ref(),
+                STRATEGIES.join(", ")
+            ),
         ))
     }
 }
 
-fn positive(src: &Source<'_>, v: Option<&Spanned<f64>>, key: &str) -> Result<Option<f64>, PlanError> {
+fn positive(
+    src: &Source<'_>,
+    v: Option<&Spanned<f64>>,
+    key: &str,
+) -> Result<Option<f64>, PlanError> {
     match v {
         None => Ok(None),
         Some(v) if v.get_ref().is_finite() && *v.get_ref() > 0.0 => Ok(Some(*v.get_ref())),
-        Some(v) => Err(src.at(v.span(), format!("`{key}` must be positive, not {}", v.get_ref()))),
+        Some(v) => Err(src.at(
+            v.span(),
+            format!("`{key}` must be positive, not {}", v.get_ref()),
+        )),
     }
 }
 
@@ -447,7 +522,10 @@ struct Axis {
 
 /// `[sweep]` entries are lists of values; nested tables (`learner.c = [..]` written as a dotted
 /// key) name the path to the parameter. Keys come out sorted, so variants are deterministic.
-fn sweep_axes(src: &Source<'_>, sweep: Option<&BTreeMap<String, Spanned<Value>>>) -> Result<Vec<Axis>, PlanError> {
+fn sweep_axes(
+    src: &Source<'_>,
+    sweep: Option<&BTreeMap<String, Spanned<Value>>>,
+) -> Result<Vec<Axis>, PlanError> {
     let mut axes = Vec::new();
     for (key, value) in sweep.into_iter().flatten() {
         flatten(src, key.clone(), value.get_ref(), value.span(), &mut axes)?;
@@ -463,18 +541,30 @@ fn flatten(
     out: &mut Vec<Axis>,
 ) -> Result<(), PlanError> {
     match value {
-        Value::Array(values) if values.is_empty() => Err(src.at(span, format!("sweep `{key}` has no values"))),
+        Value::Array(values) if values.is_empty() => {
+            Err(src.at(span, format!("sweep `{key}` has no values")))
+        }
         Value::Array(values) => {
             if RUN_FLAG_KEYS.contains(&key.as_str()) && key != "hours" {
                 return Err(src.at(
                     span,
-                    format!("`{key}` cannot be swept here; list its values at the top level of the file"),
+                    format!(
+                        "`{key}` cannot be swept here; list its values at the top level of the file"
+                    ),
                 ));
             }
-            if key == "hours" && !values.iter().all(|v| v.as_float().is_some_and(|h| h > 0.0) || v.as_integer().is_some_and(|h| h > 0)) {
+            if key == "hours"
+                && !values.iter().all(|v| {
+                    v.as_float().is_some_and(|h| h > 0.0) || v.as_integer().is_some_and(|h| h > 0)
+                })
+            {
                 return Err(src.at(span, "swept `hours` must be positive numbers"));
             }
-            out.push(Axis { key, values: values.clone(), span });
+            out.push(Axis {
+                key,
+                values: values.clone(),
+                span,
+            });
             Ok(())
         }
         Value::Table(t) => {
@@ -483,7 +573,10 @@ fn flatten(
             }
             Ok(())
         }
-        _ => Err(src.at(span, format!("sweep `{key}` must be a list of values, e.g. `{key} = [1, 2]`"))),
+        _ => Err(src.at(
+            span,
+            format!("sweep `{key}` must be a list of values, e.g. `{key} = [1, 2]`"),
+        )),
     }
 }
 
@@ -513,7 +606,9 @@ fn set_path<'t>(table: &'t mut Table, path: &str) -> Result<&'t mut Value, Strin
         if parts.peek().is_none() {
             return Ok(current.entry(part).or_insert(Value::Boolean(false)));
         }
-        let next = current.entry(part).or_insert_with(|| Value::Table(Table::new()));
+        let next = current
+            .entry(part)
+            .or_insert_with(|| Value::Table(Table::new()));
         current = match next {
             Value::Table(t) => t,
             _ => return Err(format!("sweep `{path}`: `{part}` in [run] is not a table")),
@@ -533,7 +628,13 @@ fn show(v: &Value) -> String {
 fn slug(variant: &str) -> String {
     variant
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || ".=,-_".contains(c) { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || ".=,-_".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect()
 }
 
@@ -573,22 +674,39 @@ mod tests {
 
     #[test]
     fn seeds_are_common_to_all_strategies_and_folders_follow_the_contract() {
-        let p = plan("takers = 3\nstrategies = [\"aarl\", \"sarsa\"]\nruns = 2\nbase_seed = 7").unwrap();
-        let dirs: Vec<_> = p.runs().iter().map(|r| (r.dir.display().to_string(), r.seed)).collect();
+        let p = plan("takers = 3\nstrategies = [\"aarl\", \"sarsa\"]\nruns = 2\nbase_seed = 7")
+            .unwrap();
+        let dirs: Vec<_> = p
+            .runs()
+            .iter()
+            .map(|r| (r.dir.display().to_string(), r.seed))
+            .collect();
         assert_eq!(
             dirs,
-            [("aarl-3t-s7".into(), 7), ("aarl-3t-s8".into(), 8), ("sarsa-3t-s7".into(), 7), ("sarsa-3t-s8".into(), 8)]
+            [
+                ("aarl-3t-s7".into(), 7),
+                ("aarl-3t-s8".into(), 8),
+                ("sarsa-3t-s7".into(), 7),
+                ("sarsa-3t-s8".into(), 8)
+            ]
         );
     }
 
     #[test]
     fn overrides_replace_file_values_and_cap_fixed_hours() {
         let text = "strategies = [\"aarl\", \"hand-coded\"]\nruns = 5\nhours = 10\nfixed_hours = 2";
-        let ov = Overrides { runs: Some(2), hours: Some(1.0), transport: Some(Transport::InProcess) };
+        let ov = Overrides {
+            runs: Some(2),
+            hours: Some(1.0),
+            transport: Some(Transport::InProcess),
+        };
         let p = parse(text, "f", "f", ov).unwrap();
         assert_eq!(p.runs, 2);
         assert_eq!(p.series[0].hours, 1.0);
-        assert_eq!(p.series[1].hours, 1.0, "fixed runs never last longer than learning runs");
+        assert_eq!(
+            p.series[1].hours, 1.0,
+            "fixed runs never last longer than learning runs"
+        );
         assert_eq!(p.transport, Some(Transport::InProcess));
         assert!((p.bin_hours - 1.0 / 40.0).abs() < 1e-12);
     }
@@ -621,8 +739,17 @@ learner.c = [1, 2]
         assert_eq!(learner["alpha"].as_float(), Some(0.125));
         assert_eq!(learner["c"].as_integer(), Some(2));
         assert_eq!(learner["lambda"].as_float(), Some(0.5));
-        assert!(!p.series[4].config["learner"].as_table().unwrap().contains_key("c"));
-        let dirs: Vec<_> = p.runs().iter().map(|r| r.dir.display().to_string()).collect();
+        assert!(
+            !p.series[4].config["learner"]
+                .as_table()
+                .unwrap()
+                .contains_key("c")
+        );
+        let dirs: Vec<_> = p
+            .runs()
+            .iter()
+            .map(|r| r.dir.display().to_string())
+            .collect();
         assert_eq!(dirs[1], "learner.c=1,learner.lambda=0.5/aarl-2t-s1");
         assert_eq!(dirs[4], "sarsa-2t-s1");
     }
@@ -640,32 +767,65 @@ learner.c = [1, 2]
         let p = plan("thresholds = [6.5, \"hand-coded\", 7]").unwrap();
         assert_eq!(
             p.thresholds,
-            [Threshold::Seconds(6.5), Threshold::Strategy("hand-coded".into()), Threshold::Seconds(7.0)]
+            [
+                Threshold::Seconds(6.5),
+                Threshold::Strategy("hand-coded".into()),
+                Threshold::Seconds(7.0)
+            ]
         );
     }
 
     #[test]
     fn bad_input_is_reported_with_file_and_line() {
-        assert_eq!(error("runs = 3\nstrategies = [\"aarl\", \"sarsa-x\"]\n").split(" (").next().unwrap(),
-            "exp.toml:2: unknown strategy `sarsa-x`");
+        assert_eq!(
+            error("runs = 3\nstrategies = [\"aarl\", \"sarsa-x\"]\n")
+                .split(" (")
+                .next()
+                .unwrap(),
+            "exp.toml:2: unknown strategy `sarsa-x`"
+        );
         assert!(error("runs = 3\n\ntakers = 9\n").starts_with("exp.toml:3: takers must be 1 to 8"));
         assert!(error("runs = 0\n").starts_with("exp.toml:1: `runs` must be at least 1"));
         assert!(error("\nhours = -1\n").starts_with("exp.toml:2: `hours` must be positive"));
-        assert!(error("runs = 1\nrunz = 2\n").starts_with("exp.toml:2: unknown field `runz`"), "{}", error("runs = 1\nrunz = 2\n"));
-        assert!(error("runs = 1\nhours = [\n").starts_with("exp.toml:2"), "{}", error("runs = 1\nhours = [\n"));
+        assert!(
+            error("runs = 1\nrunz = 2\n").starts_with("exp.toml:2: unknown field `runz`"),
+            "{}",
+            error("runs = 1\nrunz = 2\n")
+        );
+        assert!(
+            error("runs = 1\nhours = [\n").starts_with("exp.toml:2"),
+            "{}",
+            error("runs = 1\nhours = [\n")
+        );
         assert!(error("[run]\ntakers = 3\n").contains("`takers` is set by the experiment"));
-        assert!(error("\n[sweep]\nlearner.c = 2\n").starts_with("exp.toml:3: sweep `learner.c` must be a list"));
+        assert!(
+            error("\n[sweep]\nlearner.c = 2\n")
+                .starts_with("exp.toml:3: sweep `learner.c` must be a list")
+        );
         assert!(error("[sweep]\ntakers = [2, 3]\n").contains("cannot be swept here"));
-        assert!(error("strategies = [\"aarl\"]\nthresholds = [\"sarsa\"]").starts_with("exp.toml:2: threshold `sarsa` names no strategy"));
+        assert!(
+            error("strategies = [\"aarl\"]\nthresholds = [\"sarsa\"]")
+                .starts_with("exp.toml:2: threshold `sarsa` names no strategy")
+        );
         assert!(error("strategies = [\"aarl\", \"aarl\"]").contains("listed twice"));
-        assert!(error("strategies = [\"aarl\"]\nsweep_strategies = [\"sarsa\"]").starts_with("exp.toml:2:"));
-        assert!(error("[run]\nlearner = 1\n[sweep]\nlearner.c = [1]").contains("`learner` in [run] is not a table"));
+        assert!(
+            error("strategies = [\"aarl\"]\nsweep_strategies = [\"sarsa\"]")
+                .starts_with("exp.toml:2:")
+        );
+        assert!(
+            error("[run]\nlearner = 1\n[sweep]\nlearner.c = [1]")
+                .contains("`learner` in [run] is not a table")
+        );
         assert!(error("transport = \"udp\"").starts_with("exp.toml:1:"));
     }
 
     #[test]
     fn a_missing_file_names_the_file() {
-        let err = Plan::from_file(Path::new("/nonexistent/exp.toml"), Overrides::default()).unwrap_err();
-        assert!(err.to_string().starts_with("/nonexistent/exp.toml: "), "{err}");
+        let err =
+            Plan::from_file(Path::new("/nonexistent/exp.toml"), Overrides::default()).unwrap_err();
+        assert!(
+            err.to_string().starts_with("/nonexistent/exp.toml: "),
+            "{err}"
+        );
     }
 }

@@ -40,7 +40,8 @@ pub struct PlotError {
 
 fn register_font() -> bool {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
-    *REGISTERED.get_or_init(|| plotters::style::register_font(FAMILY, FontStyle::Normal, FONT).is_ok())
+    *REGISTERED
+        .get_or_init(|| plotters::style::register_font(FAMILY, FontStyle::Normal, FONT).is_ok())
 }
 
 /// Writes both files from the same drawing.
@@ -77,7 +78,10 @@ fn colour(strategy: &str, index: usize) -> RGBColor {
     }
 }
 
-fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, panels: &[Panel<'_>]) -> Result<(), String> {
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    panels: &[Panel<'_>],
+) -> Result<(), String> {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     root.fill(&WHITE).map_err(err)?;
     let areas = root.split_evenly((panels.len().max(1), 1));
@@ -128,27 +132,75 @@ fn draw_panel<DB: DrawingBackend>(
         .y_desc("Average episode duration (seconds)")
         .label_style((FAMILY, 15))
         .axis_desc_style((FAMILY, 16))
-        .light_line_style(RGBColor(244, 244, 244))
+        .light_line_style(RGBColor(247, 247, 247))
+        .y_label_formatter(&|v| {
+            if y_max - y_min > 20.0 {
+                format!("{v:.0}")
+            } else {
+                format!("{v:.1}")
+            }
+        })
         .draw()?;
 
-    let mut seen: Vec<&str> = Vec::new();
-    for s in &panel.series {
-        let index = seen.iter().filter(|&&x| x == s.strategy).count();
-        seen.push(s.strategy);
-        let c = colour(s.strategy, index);
+    // A strategy's colour; a second series of the same strategy (a sweep) takes the next one.
+    let colours: Vec<RGBColor> = panel
+        .series
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            colour(
+                s.strategy,
+                panel.series[..i]
+                    .iter()
+                    .filter(|o| o.strategy == s.strategy)
+                    .count(),
+            )
+        })
+        .collect();
+    // Bands first, so that no band veils another series' line.
+    for (s, &c) in panel
+        .series
+        .iter()
+        .zip(&colours)
+        .filter(|(s, _)| s.learning)
+    {
+        let upper = s
+            .points
+            .iter()
+            .map(|p| (p.hour, p.mean + p.std.unwrap_or(0.0)));
+        let lower = s
+            .points
+            .iter()
+            .rev()
+            .map(|p| (p.hour, p.mean - p.std.unwrap_or(0.0)));
+        chart.draw_series(std::iter::once(Polygon::new(
+            upper.chain(lower).collect::<Vec<_>>(),
+            c.mix(0.18).filled(),
+        )))?;
+    }
+    for (s, &c) in panel.series.iter().zip(&colours) {
         if s.learning {
-            let upper = s.points.iter().map(|p| (p.hour, p.mean + p.std.unwrap_or(0.0)));
-            let lower = s.points.iter().rev().map(|p| (p.hour, p.mean - p.std.unwrap_or(0.0)));
-            chart.draw_series(std::iter::once(Polygon::new(upper.chain(lower).collect::<Vec<_>>(), c.mix(0.18).filled())))?;
             chart
-                .draw_series(LineSeries::new(s.points.iter().map(|p| (p.hour, p.mean)), c.stroke_width(2)))?
+                .draw_series(LineSeries::new(
+                    s.points.iter().map(|p| (p.hour, p.mean)),
+                    c.stroke_width(2),
+                ))?
                 .label(&s.label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(2))
+                });
         } else if let Some(level) = s.level {
             chart
-                .draw_series(DashedLineSeries::new([(0.0, level), (x_max, level)], 12, 6, c.stroke_width(2)))?
+                .draw_series(DashedLineSeries::new(
+                    [(0.0, level), (x_max, level)],
+                    12,
+                    6,
+                    c.stroke_width(2),
+                ))?
                 .label(&s.label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(2))
+                });
         }
     }
     chart
@@ -169,7 +221,13 @@ mod tests {
         (0..20)
             .map(|i| {
                 let h = f64::from(i) * 0.5;
-                CurvePoint { hour: h + 0.25, end_hour: h + 0.5, mean: start - slope * h, std: Some(0.5 + 0.05 * h), runs: 30 }
+                CurvePoint {
+                    hour: h + 0.25,
+                    end_hour: h + 0.5,
+                    mean: start - slope * h,
+                    std: Some(0.5 + 0.05 * h),
+                    runs: 30,
+                }
             })
             .collect()
     }
@@ -179,7 +237,13 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let (svg, png) = (dir.path().join("curves.svg"), dir.path().join("curves.png"));
         let (a, b, fixed) = (curve(12.0, 0.5), curve(13.0, 0.3), curve(9.0, 0.0));
-        let series = |strategy, label: &str, learning, points, level| PlotSeries { strategy, label: label.into(), learning, points, level };
+        let series = |strategy, label: &str, learning, points, level| PlotSeries {
+            strategy,
+            label: label.into(),
+            learning,
+            points,
+            level,
+        };
         let panels = [
             Panel {
                 title: "2-Takeaway".into(),
@@ -189,12 +253,20 @@ mod tests {
                     series("hand-coded", "hand-coded", false, &fixed, Some(9.0)),
                 ],
             },
-            Panel { title: "3-Takeaway".into(), series: vec![series("aarl", "aarl", true, &a[..3], None)] },
+            Panel {
+                title: "3-Takeaway".into(),
+                series: vec![series("aarl", "aarl", true, &a[..3], None)],
+            },
         ];
         write_plots(&svg, &png, &panels).unwrap();
         let svg_text = std::fs::read_to_string(&svg).unwrap();
-        assert!(svg_text.contains("<svg") && svg_text.contains("2-Takeaway") && svg_text.contains("hand-coded"));
-        let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&png).unwrap()));
+        assert!(
+            svg_text.contains("<svg")
+                && svg_text.contains("2-Takeaway")
+                && svg_text.contains("hand-coded")
+        );
+        let decoder =
+            png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&png).unwrap()));
         let mut reader = decoder.read_info().unwrap();
         let mut pixels = vec![0; reader.output_buffer_size()];
         let frame = reader.next_frame(&mut pixels).unwrap();

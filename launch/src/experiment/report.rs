@@ -87,12 +87,20 @@ pub fn summarise(
         .iter()
         .map(|rs| {
             rs.iter()
-                .filter_map(|r| stats::final_performance(&r.episodes, r.summary.cycles, plan.final_fraction))
+                .filter_map(|r| {
+                    stats::final_performance(&r.episodes, r.summary.cycles, plan.final_fraction)
+                })
                 .collect()
         })
         .collect();
-    let overall: Vec<Vec<f64>> =
-        runs.iter().map(|rs| rs.iter().filter_map(|r| stats::overall_performance(&r.episodes)).collect()).collect();
+    let overall: Vec<Vec<f64>> = runs
+        .iter()
+        .map(|rs| {
+            rs.iter()
+                .filter_map(|r| stats::overall_performance(&r.episodes))
+                .collect()
+        })
+        .collect();
     // The level a strategy stands for as a threshold: a fixed strategy's average, a learner's
     // final performance.
     let level = |i: usize| -> Option<f64> {
@@ -112,12 +120,17 @@ pub fn summarise(
                 let Some(seconds) = seconds else { continue };
                 let per_run: Vec<f64> = runs[i]
                     .iter()
-                    .filter_map(|r| stats::time_to_threshold(curves::run_points(r, plan.bin_hours), seconds))
+                    .filter_map(|r| {
+                        stats::time_to_threshold(curves::run_points(r, plan.bin_hours), seconds)
+                    })
                     .collect();
                 thresholds.push(ThresholdTime {
                     threshold: t.clone(),
                     seconds,
-                    mean_curve_hours: stats::time_to_threshold(curves[i].iter().map(|p| (p.end_hour, p.mean)), seconds),
+                    mean_curve_hours: stats::time_to_threshold(
+                        curves[i].iter().map(|p| (p.end_hour, p.mean)),
+                        seconds,
+                    ),
                     run_hours: stats::spread(&per_run),
                     runs_reaching: per_run.len(),
                     runs: runs[i].len(),
@@ -140,7 +153,12 @@ pub fn summarise(
     }
 
     let mut comparisons = Vec::new();
-    for (i, a) in plan.series.iter().enumerate().filter(|(_, s)| s.strategy == REFERENCE_STRATEGY) {
+    for (i, a) in plan
+        .series
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.strategy == REFERENCE_STRATEGY)
+    {
         for (j, b) in plan.series.iter().enumerate() {
             if b.strategy == REFERENCE_STRATEGY || b.takers != a.takers || !comparable(a, b) {
                 continue;
@@ -183,7 +201,12 @@ fn comparable(a: &Series, b: &Series) -> bool {
 /// The series of strategy `name` that series `i` is measured against.
 fn partner(plan: &Plan, i: usize, name: &str) -> Option<usize> {
     let me = &plan.series[i];
-    let candidates = || plan.series.iter().enumerate().filter(|(_, s)| s.strategy == name && s.takers == me.takers);
+    let candidates = || {
+        plan.series
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.strategy == name && s.takers == me.takers)
+    };
     candidates()
         .find(|(_, s)| s.variant == me.variant)
         .or_else(|| candidates().find(|(_, s)| comparable(me, s)))
@@ -193,13 +216,23 @@ fn partner(plan: &Plan, i: usize, name: &str) -> Option<usize> {
 fn spread_cell(s: Option<&Spread>, digits: usize) -> String {
     match s {
         None => "–".into(),
-        Some(Spread { mean, std: Some(sd), .. }) => format!("{mean:.digits$} ± {sd:.digits$}"),
-        Some(Spread { mean, std: None, .. }) => format!("{mean:.digits$}"),
+        Some(Spread {
+            mean,
+            std: Some(sd),
+            ..
+        }) => format!("{mean:.digits$} ± {sd:.digits$}"),
+        Some(Spread {
+            mean, std: None, ..
+        }) => format!("{mean:.digits$}"),
     }
 }
 
 fn p_cell(p: f64) -> String {
-    if p < 1e-4 { format!("{p:.1e}") } else { format!("{p:.4}") }
+    if p < 1e-4 {
+        format!("{p:.1e}")
+    } else {
+        format!("{p:.4}")
+    }
 }
 
 fn duration(seconds: f64) -> String {
@@ -219,7 +252,11 @@ fn threshold_name(t: &Threshold) -> String {
 }
 
 fn label(s: &SeriesSummary) -> String {
-    if s.variant.is_empty() { s.strategy.clone() } else { format!("{} [{}]", s.strategy, s.variant) }
+    if s.variant.is_empty() {
+        s.strategy.clone()
+    } else {
+        format!("{} [{}]", s.strategy, s.variant)
+    }
 }
 
 pub fn markdown(sum: &ExperimentSummary) -> String {
@@ -242,7 +279,11 @@ pub fn markdown(sum: &ExperimentSummary) -> String {
          times add up to {}.\n",
         sum.runs_completed,
         sum.runs_planned,
-        if sum.runs_failed.is_empty() { String::new() } else { format!(" ({} failed, listed below)", sum.runs_failed.len()) },
+        if sum.runs_failed.is_empty() {
+            String::new()
+        } else {
+            format!(" ({} failed, listed below)", sum.runs_failed.len())
+        },
         duration(sum.wall_seconds),
         duration(sum.runs_wall_seconds)
     );
@@ -264,7 +305,10 @@ pub fn markdown(sum: &ExperimentSummary) -> String {
     }
     for n in takers {
         let _ = writeln!(w, "## {n}-Takeaway\n");
-        let _ = writeln!(w, "| strategy | runs | simulated h | final (s) | whole run (s) | wall per run (s) |");
+        let _ = writeln!(
+            w,
+            "| strategy | runs | simulated h | final (s) | whole run (s) | wall per run (s) |"
+        );
         let _ = writeln!(w, "|---|---:|---:|---:|---:|---:|");
         for s in sum.series.iter().filter(|s| s.takers == n) {
             let _ = writeln!(
@@ -280,8 +324,14 @@ pub fn markdown(sum: &ExperimentSummary) -> String {
         }
         let comps: Vec<&Comparison> = sum.comparisons.iter().filter(|c| c.takers == n).collect();
         if !comps.is_empty() {
-            let _ = writeln!(w, "\nWelch's t-test on per-run final performance (difference = {REFERENCE_STRATEGY} − other; negative means {REFERENCE_STRATEGY} is faster):\n");
-            let _ = writeln!(w, "| {REFERENCE_STRATEGY} | other | difference (s) | t | df | p (two-sided) |");
+            let _ = writeln!(
+                w,
+                "\nWelch's t-test on per-run final performance (difference = {REFERENCE_STRATEGY} − other; negative means {REFERENCE_STRATEGY} is faster):\n"
+            );
+            let _ = writeln!(
+                w,
+                "| {REFERENCE_STRATEGY} | other | difference (s) | t | df | p (two-sided) |"
+            );
             let _ = writeln!(w, "|---|---|---:|---:|---:|---:|");
             for c in comps {
                 match &c.welch {
@@ -298,13 +348,21 @@ pub fn markdown(sum: &ExperimentSummary) -> String {
                         );
                     }
                     None => {
-                        let _ = writeln!(w, "| {} | {} | – | – | – | not defined (fewer than 2 runs or no variance) |", c.reference, c.other);
+                        let _ = writeln!(
+                            w,
+                            "| {} | {} | – | – | – | not defined (fewer than 2 runs or no variance) |",
+                            c.reference, c.other
+                        );
                     }
                 }
             }
         }
-        let rows: Vec<(&SeriesSummary, &ThresholdTime)> =
-            sum.series.iter().filter(|s| s.takers == n).flat_map(|s| s.thresholds.iter().map(move |t| (s, t))).collect();
+        let rows: Vec<(&SeriesSummary, &ThresholdTime)> = sum
+            .series
+            .iter()
+            .filter(|s| s.takers == n)
+            .flat_map(|s| s.thresholds.iter().map(move |t| (s, t)))
+            .collect();
         if !rows.is_empty() {
             let _ = writeln!(
                 w,
@@ -312,7 +370,10 @@ pub fn markdown(sum: &ExperimentSummary) -> String {
                  is at or below it; per run, the same on each run's own curve (mean ± std over the \
                  runs that reach it):\n"
             );
-            let _ = writeln!(w, "| learner | threshold | seconds | mean curve (h) | per run (h) | runs reaching it |");
+            let _ = writeln!(
+                w,
+                "| learner | threshold | seconds | mean curve (h) | per run (h) | runs reaching it |"
+            );
             let _ = writeln!(w, "|---|---|---:|---:|---:|---:|");
             for (s, t) in rows {
                 let _ = writeln!(
@@ -321,7 +382,8 @@ pub fn markdown(sum: &ExperimentSummary) -> String {
                     label(s),
                     threshold_name(&t.threshold),
                     t.seconds,
-                    t.mean_curve_hours.map_or("not reached".into(), |h| format!("{h}")),
+                    t.mean_curve_hours
+                        .map_or("not reached".into(), |h| format!("{h}")),
                     spread_cell(t.run_hours.as_ref(), 2),
                     t.runs_reaching,
                     t.runs
@@ -354,7 +416,11 @@ mod tests {
         std::fs::write(&path, text).unwrap();
         let plan = Plan::from_file(&path, Overrides::default()).unwrap();
         // (first half duration, second half duration) in cycles, per run.
-        let shapes: [&[(u64, u64)]; 3] = [&[(80, 50), (82, 48), (78, 52)], &[(90, 70), (95, 75), (85, 65)], &[(60, 60), (62, 62), (58, 58)]];
+        let shapes: [&[(u64, u64)]; 3] = [
+            &[(80, 50), (82, 48), (78, 52)],
+            &[(90, 70), (95, 75), (85, 65)],
+            &[(60, 60), (62, 62), (58, 58)],
+        ];
         let mut runs = Vec::new();
         for (s, series) in plan.series.iter().enumerate() {
             let mut rs = Vec::new();
@@ -374,22 +440,40 @@ mod tests {
     fn summary_holds_final_performance_tests_and_threshold_times() {
         let dir = tempfile::tempdir().unwrap();
         let (plan, runs) = experiment(dir.path());
-        let curves: Vec<_> = runs.iter().map(|r| curves::series_curve(r, plan.bin_hours)).collect();
-        let failed = vec![FailedRun { dir: "aarl-2t-s4".into(), reason: "exit code 1\nmore".into() }];
+        let curves: Vec<_> = runs
+            .iter()
+            .map(|r| curves::series_curve(r, plan.bin_hours))
+            .collect();
+        let failed = vec![FailedRun {
+            dir: "aarl-2t-s4".into(),
+            reason: "exit code 1\nmore".into(),
+        }];
         let sum = summarise(&plan, &runs, &curves, failed, 12.5);
         assert_eq!((sum.runs_planned, sum.runs_completed), (9, 9));
         assert!((sum.runs_wall_seconds - 13.5).abs() < 1e-12);
 
         let aarl = &sum.series[0];
         let fin = aarl.final_episode_seconds.unwrap();
-        assert!((fin.mean - 5.0).abs() < 1e-12 && (fin.std.unwrap() - 0.2).abs() < 1e-12, "{fin:?}");
+        assert!(
+            (fin.mean - 5.0).abs() < 1e-12 && (fin.std.unwrap() - 0.2).abs() < 1e-12,
+            "{fin:?}"
+        );
         // Hand-coded's level: the mean of its runs' overall means, 6.0 s.
         let hc = &sum.series[2];
         assert!((hc.mean_episode_seconds.unwrap().mean - 6.0).abs() < 1e-12);
-        assert!(hc.thresholds.is_empty(), "only learners get threshold times");
+        assert!(
+            hc.thresholds.is_empty(),
+            "only learners get threshold times"
+        );
         // aarl's curve: bin 0 = 8.0 s, bin 1 = 5.0 s: reaches 6.0 s at 1.0 h; 5.0 s also at 1.0 h.
         assert_eq!(aarl.thresholds.len(), 2);
-        assert_eq!((aarl.thresholds[0].seconds, aarl.thresholds[0].mean_curve_hours), (6.0, Some(1.0)));
+        assert_eq!(
+            (
+                aarl.thresholds[0].seconds,
+                aarl.thresholds[0].mean_curve_hours
+            ),
+            (6.0, Some(1.0))
+        );
         assert_eq!(aarl.thresholds[0].runs_reaching, 3);
         // sarsa's curve never gets below 7.0 s.
         assert_eq!(sum.series[1].thresholds[0].mean_curve_hours, None);
@@ -397,15 +481,25 @@ mod tests {
 
         assert_eq!(sum.comparisons.len(), 2);
         let vs_sarsa = &sum.comparisons[0];
-        assert_eq!((vs_sarsa.reference.as_str(), vs_sarsa.other.as_str()), ("aarl", "sarsa"));
+        assert_eq!(
+            (vs_sarsa.reference.as_str(), vs_sarsa.other.as_str()),
+            ("aarl", "sarsa")
+        );
         let reference = stats::welch_t_test(&[5.0, 4.8, 5.2], &[7.0, 7.5, 6.5]).unwrap();
         let welch = vs_sarsa.welch.unwrap();
-        assert!((welch.t - reference.t).abs() < 1e-9 && (welch.p_value - reference.p_value).abs() < 1e-9, "{welch:?}");
+        assert!(
+            (welch.t - reference.t).abs() < 1e-9
+                && (welch.p_value - reference.p_value).abs() < 1e-9,
+            "{welch:?}"
+        );
 
         let md = markdown(&sum);
         assert!(md.contains("| aarl | 3 | 1 | 5.000 ± 0.200 |"), "{md}");
         assert!(md.contains("| aarl | sarsa | -2.000 |"), "{md}");
-        assert!(md.contains("| sarsa | hand-coded | 6.000 | not reached | – | 0/3 |"), "{md}");
+        assert!(
+            md.contains("| sarsa | hand-coded | 6.000 | not reached | – | 0/3 |"),
+            "{md}"
+        );
         assert!(md.contains("- `aarl-2t-s4`: exit code 1\n"), "{md}");
         let json = serde_json::to_value(&sum).unwrap();
         assert_eq!(json["series"][0]["final_episode_seconds"]["n"], 3);

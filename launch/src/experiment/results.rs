@@ -6,7 +6,13 @@ use std::path::Path;
 
 pub const SUMMARY: &str = "summary.json";
 pub const EPISODES: &str = "episodes.csv";
-const EPISODES_HEADER: [&str; 5] = ["episode", "start_cycle", "end_cycle", "duration_cycles", "end_reason"];
+const EPISODES_HEADER: [&str; 5] = [
+    "episode",
+    "start_cycle",
+    "end_cycle",
+    "duration_cycles",
+    "end_reason",
+];
 
 /// The `summary.json` fields the experiment uses (the file holds more).
 #[derive(Debug, Clone, Deserialize)]
@@ -35,11 +41,18 @@ pub struct RunData {
 #[derive(Debug, thiserror::Error)]
 pub enum DataError {
     #[error("{file}: {source}")]
-    Io { file: String, source: std::io::Error },
+    Io {
+        file: String,
+        source: std::io::Error,
+    },
     #[error("{file}: {message}")]
     Json { file: String, message: String },
     #[error("{file}:{line}: {message}")]
-    Csv { file: String, line: u64, message: String },
+    Csv {
+        file: String,
+        line: u64,
+        message: String,
+    },
 }
 
 /// The summary of a complete run, or `None` when the folder holds none (or an unreadable one,
@@ -50,8 +63,14 @@ pub fn finished_summary(dir: &Path) -> Option<RunSummary> {
 
 pub fn read_summary(path: &Path) -> Result<RunSummary, DataError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| DataError::Io { file: file.clone(), source })?;
-    serde_json::from_str(&text).map_err(|e| DataError::Json { file, message: e.to_string() })
+    let text = std::fs::read_to_string(path).map_err(|source| DataError::Io {
+        file: file.clone(),
+        source,
+    })?;
+    serde_json::from_str(&text).map_err(|e| DataError::Json {
+        file,
+        message: e.to_string(),
+    })
 }
 
 pub fn read_episodes(path: &Path) -> Result<Vec<Episode>, DataError> {
@@ -62,7 +81,11 @@ pub fn read_episodes(path: &Path) -> Result<Vec<Episode>, DataError> {
         return Err(DataError::Csv {
             file,
             line: 1,
-            message: format!("header is `{}`, expected `{}`", header.iter().collect::<Vec<_>>().join(","), EPISODES_HEADER.join(",")),
+            message: format!(
+                "header is `{}`, expected `{}`",
+                header.iter().collect::<Vec<_>>().join(","),
+                EPISODES_HEADER.join(",")
+            ),
         });
     }
     let mut out = Vec::new();
@@ -70,13 +93,19 @@ pub fn read_episodes(path: &Path) -> Result<Vec<Episode>, DataError> {
         let record = record.map_err(|e| csv_error(&file, &e))?;
         let line = record.position().map_or(0, csv::Position::line);
         let field = |i: usize| -> Result<u64, DataError> {
-            record.get(i).and_then(|v| v.parse().ok()).ok_or_else(|| DataError::Csv {
-                file: file.clone(),
-                line,
-                message: format!("`{}` is not a cycle count", record.get(i).unwrap_or("")),
-            })
+            record
+                .get(i)
+                .and_then(|v| v.parse().ok())
+                .ok_or_else(|| DataError::Csv {
+                    file: file.clone(),
+                    line,
+                    message: format!("`{}` is not a cycle count", record.get(i).unwrap_or("")),
+                })
         };
-        out.push(Episode { end_cycle: field(2)?, duration_cycles: field(3)? });
+        out.push(Episode {
+            end_cycle: field(2)?,
+            duration_cycles: field(3)?,
+        });
     }
     Ok(out)
 }
@@ -90,8 +119,15 @@ pub fn load_run(dir: &Path) -> Result<RunData, DataError> {
 fn csv_error(file: &str, e: &csv::Error) -> DataError {
     let line = e.position().map_or(0, csv::Position::line);
     match e.kind() {
-        csv::ErrorKind::Io(io) => DataError::Io { file: file.into(), source: std::io::Error::new(io.kind(), io.to_string()) },
-        _ => DataError::Csv { file: file.into(), line, message: e.to_string() },
+        csv::ErrorKind::Io(io) => DataError::Io {
+            file: file.into(),
+            source: std::io::Error::new(io.kind(), io.to_string()),
+        },
+        _ => DataError::Csv {
+            file: file.into(),
+            line,
+            message: e.to_string(),
+        },
     }
 }
 
@@ -117,7 +153,14 @@ pub mod fixtures {
 
     /// Writes `episodes.csv` and `summary.json` for a run of `cycles` cycles whose episodes
     /// (end cycle, duration) are given.
-    pub fn write_run(dir: &Path, strategy: &str, takers: u32, seed: u64, cycles: u64, episodes: &[(u64, u64)]) {
+    pub fn write_run(
+        dir: &Path,
+        strategy: &str,
+        takers: u32,
+        seed: u64,
+        cycles: u64,
+        episodes: &[(u64, u64)],
+    ) {
         std::fs::create_dir_all(dir).unwrap();
         let mut csv = String::from("episode,start_cycle,end_cycle,duration_cycles,end_reason\n");
         for (i, (end, dur)) in episodes.iter().enumerate() {
@@ -143,7 +186,19 @@ mod tests {
         fixtures::write_run(dir.path(), "aarl", 2, 3, 1000, &[(50, 50), (120, 70)]);
         let run = load_run(dir.path()).unwrap();
         assert_eq!(run.summary.seed, 3);
-        assert_eq!(run.episodes, [Episode { end_cycle: 50, duration_cycles: 50 }, Episode { end_cycle: 120, duration_cycles: 70 }]);
+        assert_eq!(
+            run.episodes,
+            [
+                Episode {
+                    end_cycle: 50,
+                    duration_cycles: 50
+                },
+                Episode {
+                    end_cycle: 120,
+                    duration_cycles: 70
+                }
+            ]
+        );
         assert_eq!(last_end_cycle(&dir.path().join(EPISODES)), Some(120));
         assert!(finished_summary(dir.path()).is_some());
     }
@@ -152,9 +207,17 @@ mod tests {
     fn a_partial_last_line_is_ignored_while_following_a_run() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join(EPISODES);
-        std::fs::write(&path, "episode,start_cycle,end_cycle,duration_cycles,end_reason\n1,0,40,40,taken\n2,40,9").unwrap();
+        std::fs::write(
+            &path,
+            "episode,start_cycle,end_cycle,duration_cycles,end_reason\n1,0,40,40,taken\n2,40,9",
+        )
+        .unwrap();
         assert_eq!(last_end_cycle(&path), Some(40));
-        std::fs::write(&path, "episode,start_cycle,end_cycle,duration_cycles,end_reason\n").unwrap();
+        std::fs::write(
+            &path,
+            "episode,start_cycle,end_cycle,duration_cycles,end_reason\n",
+        )
+        .unwrap();
         assert_eq!(last_end_cycle(&path), None);
     }
 

@@ -34,7 +34,11 @@ pub struct Spread {
 }
 
 pub fn spread(xs: &[f64]) -> Option<Spread> {
-    Some(Spread { mean: mean(xs)?, std: sample_std(xs), n: xs.len() })
+    Some(Spread {
+        mean: mean(xs)?,
+        std: sample_std(xs),
+        n: xs.len(),
+    })
 }
 
 /// Mean episode duration (seconds) of the episodes that end in the last `fraction` of a run's
@@ -51,7 +55,10 @@ pub fn final_performance(episodes: &[Episode], cycles: u64, fraction: f64) -> Op
 
 /// Mean episode duration (seconds) over the whole run.
 pub fn overall_performance(episodes: &[Episode]) -> Option<f64> {
-    let all: Vec<f64> = episodes.iter().map(|e| e.duration_cycles as f64 * SECONDS_PER_CYCLE).collect();
+    let all: Vec<f64> = episodes
+        .iter()
+        .map(|e| e.duration_cycles as f64 * SECONDS_PER_CYCLE)
+        .collect();
     mean(&all)
 }
 
@@ -82,13 +89,24 @@ pub fn welch_t_test(a: &[f64], b: &[f64]) -> Option<Welch> {
     let dist = StudentsT::new(0.0, 1.0, df).ok()?;
     // sf(|t|) directly rather than 1 - cdf, which loses the digits of small p-values.
     let p_value = (2.0 * dist.sf(t.abs())).min(1.0);
-    Some(Welch { mean_difference, t, df, p_value })
+    Some(Welch {
+        mean_difference,
+        t,
+        df,
+        p_value,
+    })
 }
 
 /// The end (in hours) of the first bin whose value is at or below `threshold` (shorter episodes
 /// are better), from `(bin end hour, value)` points in time order.
-pub fn time_to_threshold(points: impl IntoIterator<Item = (f64, f64)>, threshold: f64) -> Option<f64> {
-    points.into_iter().find(|&(_, v)| v <= threshold).map(|(h, _)| h)
+pub fn time_to_threshold(
+    points: impl IntoIterator<Item = (f64, f64)>,
+    threshold: f64,
+) -> Option<f64> {
+    points
+        .into_iter()
+        .find(|&(_, v)| v <= threshold)
+        .map(|(h, _)| h)
 }
 
 #[cfg(test)]
@@ -103,8 +121,14 @@ mod tests {
     /// Reference values from SciPy 1.17.1, `scipy.stats.ttest_ind(a, b, equal_var=False)`.
     #[test]
     fn welch_matches_scipy() {
-        let a = [27.5, 21.0, 19.0, 23.6, 17.0, 17.9, 16.9, 20.1, 21.9, 22.6, 23.1, 19.6, 19.0, 21.7, 21.4];
-        let b = [27.1, 22.0, 20.8, 23.4, 23.4, 23.5, 25.8, 22.0, 24.8, 20.2, 21.9, 22.1, 22.9, 20.5, 24.4];
+        let a = [
+            27.5, 21.0, 19.0, 23.6, 17.0, 17.9, 16.9, 20.1, 21.9, 22.6, 23.1, 19.6, 19.0, 21.7,
+            21.4,
+        ];
+        let b = [
+            27.1, 22.0, 20.8, 23.4, 23.4, 23.5, 25.8, 22.0, 24.8, 20.2, 21.9, 22.1, 22.9, 20.5,
+            24.4,
+        ];
         let w = welch_t_test(&a, &b).unwrap();
         assert!(close(w.t, -2.455_356_398_286_006, 1e-9), "{w:?}");
         assert!(close(w.df, 24.988_529_290_231_416, 1e-9), "{w:?}");
@@ -126,16 +150,33 @@ mod tests {
 
     #[test]
     fn std_is_the_sample_std() {
-        assert!(close(sample_std(&[2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0]).unwrap(), 2.138_089_935_299_395, 1e-12));
+        assert!(close(
+            sample_std(&[2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0]).unwrap(),
+            2.138_089_935_299_395,
+            1e-12
+        ));
         assert_eq!(sample_std(&[3.0]), None);
     }
 
     #[test]
     fn final_performance_uses_only_the_last_fraction_of_the_run() {
-        let e = |end, dur| Episode { end_cycle: end, duration_cycles: dur };
+        let e = |end, dur| Episode {
+            end_cycle: end,
+            duration_cycles: dur,
+        };
         // 1000 cycles: the last 10% are the episodes that end after cycle 900.
-        let eps = [e(100, 100), e(900, 800), e(950, 50), e(1000, 50), e(990, 40)];
-        assert!(close(final_performance(&eps, 1000, 0.1).unwrap(), 4.666_666_666_666_667, 1e-12));
+        let eps = [
+            e(100, 100),
+            e(900, 800),
+            e(950, 50),
+            e(1000, 50),
+            e(990, 40),
+        ];
+        assert!(close(
+            final_performance(&eps, 1000, 0.1).unwrap(),
+            4.666_666_666_666_667,
+            1e-12
+        ));
         assert_eq!(final_performance(&eps[..2], 1000, 0.1), None);
         assert!(close(overall_performance(&eps).unwrap(), 20.8, 1e-12));
     }

@@ -1,0 +1,88 @@
+//! One learner decision in 3-Takeaway: the state vector from precomputed `Features`,
+//! Q(s', ·) for all 4 actions, ε-greedy and the SARSA(λ) update with look-back advice.
+//! Target ≤ 5 µs. Episodes end every 40 decisions so the trace list is at steady state.
+
+use aarl_agent::features::Features;
+use aarl_agent::scene::Scene;
+use aarl_agent::shaping::{ArgumentationShaping, Shaping, ShapingContext};
+use aarl_agent::{Learner, LearnerConfig, state_vector};
+use aarl_protocol::TakerAction;
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+use std::hint::black_box;
+
+const N: usize = 3;
+
+/// Independent random scenes: every decision lands on cold tiles (the worst case).
+fn random_scenes(count: usize) -> Vec<Scene> {
+    let mut rng = Pcg64Mcg::seed_from_u64(9);
+    let mut p = || [rng.random_range(-20.0..20.0), rng.random_range(-20.0..20.0)];
+    (0..count)
+        .map(|_| {
+            let keepers: Vec<_> = (0..=N).map(|_| p()).collect();
+            let takers: Vec<_> = (0..N).map(|_| p()).collect();
+            Scene::new(keepers[0], &keepers, &takers).unwrap()
+        })
+        .collect()
+}
+
+/// Episodes of 40 decisions in which every player moves at most 1 m per cycle (5 m per
+/// decision), as in play: consecutive states share most of their tiles.
+fn trajectory_scenes(count: usize) -> Vec<Scene> {
+    let mut rng = Pcg64Mcg::seed_from_u64(10);
+    let mut players = [[0.0f64; 2]; 2 * N + 1];
+    let mut ball = 0;
+    (0..count)
+        .map(|i| {
+            if i % 40 == 0 {
+                for p in &mut players {
+                    *p = [rng.random_range(-20.0..20.0), rng.random_range(-20.0..20.0)];
+                }
+            }
+            for p in &mut players {
+                for c in p.iter_mut() {
+                    *c = (*c + rng.random_range(-5.0..5.0)).clamp(-20.0, 20.0);
+                }
+            }
+            if i % 8 == 0 {
+                ball = rng.random_range(0..=N);
+            }
+            let (keepers, takers) = players.split_at(N + 1);
+            Scene::new(keepers[ball], keepers, takers).unwrap()
+        })
+        .collect()
+}
+
+fn main() {
+    let which: String = std::env::args().nth(1).unwrap_or("random16".into());
+    let iters: usize = std::env::args().nth(2).map(|s| s.parse().unwrap()).unwrap_or(200_000);
+    let (bits, scenes) = match which.as_str() {
+        "random16" => (16, random_scenes(64)),
+        "random18" => (18, random_scenes(64)),
+        _ => (16, trajectory_scenes(4000)),
+    };
+    let features: Vec<Features> = scenes.iter().map(Features::new).collect();
+    let config = LearnerConfig { table_bits: bits, ..LearnerConfig::default() };
+    let mut learner = Learner::takeaway(&config, N, 1).unwrap();
+    let mut shaping = ArgumentationShaping { c: 2.0 };
+    let mut s = [0.0; state_vector::len(N)];
+    let mut phi = [0.0; N + 1];
+    let mut acc = 0;
+    for i in 1..=iters {
+        let k = i % scenes.len();
+        let f = &features[k];
+        state_vector::write(f, 0, &mut s).unwrap();
+        let recommended = Some(TakerAction::from_index(i % (N + 1)));
+        let ctx = ShapingContext { scene: &scenes[k], features: f, me: 0, recommended };
+        shaping.potentials(&ctx, &mut phi);
+        acc += if !learner.in_episode() {
+            learner.start_episode(&s, Some(&phi)).unwrap()
+        } else if i % 40 == 0 {
+            learner.end_episode(10.0).unwrap();
+            0
+        } else {
+            learner.step(-1.0, &s, Some(&phi)).unwrap()
+        };
+    }
+    println!("{}", black_box(acc));
+}
