@@ -58,12 +58,13 @@ pub enum LearnerError {
 
 /// Sparse replacing traces, kept as generations: every update sets exactly `active` traces
 /// to 1 (the tiles of s_t for a_t), and those then decay together, so one trace value per
-/// generation suffices. Generation `g` owns `ring[g·active..(g+1)·active]` (weight indices),
-/// `value[g]` its trace; `pos[w]` is where weight `w` currently lives in the ring. Replacing
-/// a live trace turns its old entry into [`Traces::trash`] (a spare weight nobody reads), so
-/// every weight is in at most one generation and the update loop is branch-free. A
-/// generation is dropped when its trace falls below the threshold; at most `lives`
-/// generations are alive.
+/// generation suffices. Generation slot `g` owns `ring[g·active..(g+1)·active]` (weight
+/// indices), `value[g]` its trace. `pos[w]` is where weight `w` was last pushed; it may be
+/// stale (its generation dropped, the slot reused), which `ring[pos[w]] == w` tells apart,
+/// so dropping a generation costs nothing. Replacing a live trace turns its old entry into
+/// [`Traces::trash`] (a spare weight nobody reads), so every weight is in at most one live
+/// generation and the update loop is branch-free. A generation is dropped when its trace
+/// falls below the threshold; at most `lives` generations are alive.
 #[derive(Debug, Clone)]
 pub(crate) struct Traces {
     active: usize,
@@ -75,7 +76,7 @@ pub(crate) struct Traces {
     pub(crate) newest: usize,
     /// Number of live generations (newest, newest − 1, … modulo the slot count).
     pub(crate) live: usize,
-    /// Ring position of each weight (and of the trash weight), or `ABSENT`.
+    /// Ring position where each weight was last pushed, or `ABSENT`; possibly stale.
     pub(crate) pos: Vec<u32>,
 }
 
@@ -136,7 +137,7 @@ impl Traces {
     pub(crate) fn reindex(&mut self) -> bool {
         let trash = self.trash();
         self.pos.fill(ABSENT);
-        for age in 0..self.live {
+        for age in (0..self.live).rev() {
             let slot = self.slot(age);
             for p in slot * self.active..(slot + 1) * self.active {
                 let w = self.ring[p];
@@ -152,22 +153,35 @@ impl Traces {
         true
     }
 
+    /// Whether weight `w` has a live trace at ring position `p`.
+    #[cfg(test)]
+    pub(crate) fn is_live_at(&self, w: u32, p: usize) -> bool {
+        (0..self.live).any(|age| {
+            let slot = self.slot(age);
+            (slot * self.active..(slot + 1) * self.active).contains(&p)
+        }) && self.ring[p] == w
+    }
+
     /// Starts a generation with trace 1 on `weights(j)` for `j < active` (replacing traces:
     /// an older entry of the same weight is killed). Drops the oldest generation first if
     /// every slot is taken.
     fn push(&mut self, weight: impl Fn(usize) -> usize) {
         if self.live == self.lives() {
-            self.drop_oldest();
+            self.live -= 1;
         }
         self.newest = (self.newest + 1) % self.lives();
         self.live += 1;
         self.value[self.newest] = 1.0;
         let sink = self.ring.len() - 1;
+        let trash = self.trash();
         let base = self.newest * self.active;
         for j in 0..self.active {
             let w = weight(j);
             let old = (self.pos[w] as usize).min(sink);
-            self.ring[old] = self.trash();
+            // Kill the previous entry if it is still this weight's (live or not: entries of
+            // dropped generations are never read); otherwise write into the sink.
+            let kill = if self.ring[old] == w as u32 { old } else { sink };
+            self.ring[kill] = trash;
             self.ring[base + j] = w as u32;
             self.pos[w] = (base + j) as u32;
         }
@@ -189,25 +203,15 @@ impl Traces {
         while self.live > 0 {
             let e = self.value[self.slot(self.live - 1)];
             if e < threshold || e == 0.0 {
-                self.drop_oldest();
+                self.live -= 1;
             } else {
                 break;
             }
         }
     }
 
-    fn drop_oldest(&mut self) {
-        let slot = self.slot(self.live - 1);
-        for p in slot * self.active..(slot + 1) * self.active {
-            self.pos[self.ring[p] as usize] = ABSENT;
-        }
-        self.live -= 1;
-    }
-
     fn clear(&mut self) {
-        while self.live > 0 {
-            self.drop_oldest();
-        }
+        self.live = 0;
     }
 
     /// Live traces (excluding dead entries).
@@ -451,14 +455,19 @@ impl Learner {
         if out.len() != self.n_actions {
             return Err(LearnerError::PotentialsLength { got: out.len(), need: self.n_actions });
         }
-        out.fill(0.0);
         let m = self.n_actions;
+        let mut lanes = [[0.0; MAX_ACTIONS]; LANES];
+        let mut j = 0;
         self.coder.visit(state, |slot| {
             let row = &self.weights[slot as usize * m..][..m];
-            for (o, w) in out.iter_mut().zip(row) {
+            for (o, w) in lanes[j % LANES].iter_mut().zip(row) {
                 *o += w;
             }
+            j += 1;
         });
+        for (a, o) in out.iter_mut().enumerate() {
+            *o = combine([lanes[0][a], lanes[1][a], lanes[2][a], lanes[3][a]]);
+        }
         Ok(())
     }
 
@@ -466,7 +475,7 @@ impl Learner {
     /// lines 10–13 and lp ← Φ(s_t, a_t).
     fn learn(&mut self, target: f64) {
         let (m, a) = (self.n_actions, self.episode.action);
-        let q_sa: f64 = self.tiles.iter().map(|&s| self.weights[s as usize * m + a]).sum();
+        let q_sa = q_one(&self.weights, &self.tiles, m, a);
         let mut delta = target - q_sa;
         let ep = self.episode;
         if ep.advised || ep.lp != 0.0 {
@@ -520,6 +529,31 @@ fn check_finite(what: &'static str, value: f64) -> Result<(), LearnerError> {
     if value.is_finite() { Ok(()) } else { Err(LearnerError::NotFinite { what, value }) }
 }
 
+/// Q sums run in `LANES` interleaved partial sums (tile `j` into lane `j % LANES`, combined
+/// as `(l0 + l1) + (l2 + l3)`), which breaks the chain of dependent additions; every Q the
+/// learner computes is summed this way, so they all agree bit for bit.
+const LANES: usize = 4;
+
+fn combine(l: [f64; LANES]) -> f64 {
+    (l[0] + l[1]) + (l[2] + l[3])
+}
+
+/// Q(s, a) for one action from the active tiles of s.
+fn q_one(weights: &[f64], tiles: &[u32], m: usize, a: usize) -> f64 {
+    let mut lanes = [0.0; LANES];
+    let chunks = tiles.chunks_exact(LANES);
+    let rest = chunks.remainder();
+    for chunk in chunks {
+        for (lane, &s) in lanes.iter_mut().zip(chunk) {
+            *lane += weights[s as usize * m + a];
+        }
+    }
+    for (lane, &s) in lanes.iter_mut().zip(rest) {
+        *lane += weights[s as usize * m + a];
+    }
+    combine(lanes)
+}
+
 /// Q(s, ·) from the active tiles of s into `out[..m]`, specialised per action count so the
 /// inner loop is unrolled. Also reads each tile's trace-index line (`pos`), so those cache
 /// misses overlap with the weight loads here instead of stalling the next update's `push`;
@@ -537,17 +571,29 @@ fn q_all(
         tiles: &[u32],
         out: &mut [f64; MAX_ACTIONS],
     ) -> u32 {
-        let mut q = [0.0; M];
+        let mut lanes = [[0.0; M]; LANES];
         let mut touched = 0;
-        for &s in tiles {
+        let mut add = |lane: &mut [f64; M], s: u32| {
             let base = s as usize * M;
             let row: &[f64; M] = weights[base..base + M].try_into().unwrap_or(&[0.0; M]);
-            for (o, w) in q.iter_mut().zip(row) {
+            for (o, w) in lane.iter_mut().zip(row) {
                 *o += w;
             }
             touched ^= pos.get(base).copied().unwrap_or(0);
+        };
+        let chunks = tiles.chunks_exact(LANES);
+        let rest = chunks.remainder();
+        for chunk in chunks {
+            for (lane, &s) in lanes.iter_mut().zip(chunk) {
+                add(lane, s);
+            }
         }
-        out[..M].copy_from_slice(&q);
+        for (lane, &s) in lanes.iter_mut().zip(rest) {
+            add(lane, s);
+        }
+        for (a, o) in out[..M].iter_mut().enumerate() {
+            *o = combine([lanes[0][a], lanes[1][a], lanes[2][a], lanes[3][a]]);
+        }
         touched
     }
     match m {
@@ -732,10 +778,20 @@ mod tests {
             l.step(-1.0, &s, None).unwrap();
             assert!(l.traces.live <= 3);
             assert!(l.live_traces() <= 3 * 17 * 32);
-            // Every live weight is indexed exactly where it lives; nothing else is.
+            // Every live weight is indexed where it lives, and lives only there.
             let mut copy = l.traces.clone();
             assert!(copy.reindex());
-            assert_eq!(copy.pos, l.traces.pos);
+            let trash = l.traces.trash();
+            for (w, &p) in copy.pos.iter().enumerate().filter(|&(_, &p)| p != ABSENT) {
+                assert_eq!(l.traces.pos[w], p);
+                assert!(l.traces.is_live_at(w as u32, p as usize));
+            }
+            for (w, &p) in l.traces.pos.iter().enumerate().filter(|&(_, &p)| p != ABSENT) {
+                if l.traces.is_live_at(w as u32, p as usize) {
+                    assert_eq!(copy.pos[w], p, "weight {w}");
+                }
+            }
+            assert!(copy.pos[trash as usize] == ABSENT);
         }
         assert_eq!(l.traces.ring.len(), ring);
         assert_eq!(l.weights[l.traces.trash() as usize], 0.0);

@@ -5,10 +5,12 @@
 //! variables; [`crate::sarsa`] keeps one weight per slot and action.
 //!
 //! The hash is deterministic (no RNG): slot = top `bits` bits of
-//! `(base(v, j) + k) · 0x9E3779B97F4A7C15`, with `base(v, j)` the SplitMix64 finaliser of
-//! `v·T + j`. Fibonacci hashing spreads the consecutive `k` of one tiling; the per-tiling
-//! base keeps tilings apart. The tile index itself needs no division per tiling: with
-//! `q = ⌊x·T/w⌋ = T·m + r`, tiling `j` holds tile `k = m` if `j ≤ r`, else `m − 1`.
+//! `base(v, j) + k · 0x9E3779B97F4A7C15` (wrapping), with `base(v, j)` the SplitMix64 output
+//! for `v·T + j`. Fibonacci hashing spreads the consecutive `k` of one tiling; the random
+//! per-tiling base keeps tilings apart. Nothing needs a division or a multiplication per
+//! tiling: with `q = ⌊x·T/w⌋ = T·m + r`, tiling `j` holds tile `k = m` if `j ≤ r`, else
+//! `m − 1`, so each variable has two candidate `k · FIB` and the inner loop is a select, an
+//! add and a shift (it vectorises).
 
 /// Fibonacci hashing multiplier (2^64 / golden ratio).
 const FIB: u64 = 0x9E37_79B9_7F4A_7C15;
@@ -71,36 +73,48 @@ impl TileCoder {
 
     /// The table slot of tile `k` of tiling `j` of variable `v`.
     pub fn slot(&self, v: usize, j: usize, k: i64) -> u32 {
-        let h = self.base[v * self.tilings + j].wrapping_add(k as u64).wrapping_mul(FIB);
+        let h = self.base[v * self.tilings + j].wrapping_add((k as u64).wrapping_mul(FIB));
         (h >> (64 - self.bits)) as u32
+    }
+
+    /// For value `x` of a variable with `scale = T / w`: `(m · FIB, (m − 1) · FIB, r)`.
+    fn split(&self, x: f64, scale: f64) -> (u64, u64, i64) {
+        let t = self.tilings as i64;
+        let q = (x * scale).floor() as i64;
+        let (m, r) = (q.div_euclid(t), q.rem_euclid(t));
+        let hm = (m as u64).wrapping_mul(FIB);
+        (hm, hm.wrapping_sub(FIB), r)
     }
 
     /// Writes the active slots of `state` into `out[..self.active()]`, variable-major
     /// (`out[v * tilings + j]`). `state.len()` must equal [`TileCoder::vars`].
     pub fn tiles(&self, state: &[f64], out: &mut [u32]) {
+        debug_assert_eq!(state.len(), self.vars());
         debug_assert_eq!(out.len(), self.active());
-        let mut out = out.iter_mut();
-        self.visit(state, |slot| {
-            if let Some(o) = out.next() {
-                *o = slot;
+        let shift = 64 - self.bits;
+        for ((&x, &scale), (bases, slots)) in state.iter().zip(&self.scale).zip(
+            self.base.chunks_exact(self.tilings).zip(out.chunks_exact_mut(self.tilings)),
+        ) {
+            let (hm, hm1, r) = self.split(x, scale);
+            for (j, (base, slot)) in bases.iter().zip(slots.iter_mut()).enumerate() {
+                let h = if j as i64 <= r { hm } else { hm1 };
+                *slot = (base.wrapping_add(h) >> shift) as u32;
             }
-        });
+        }
     }
 
     /// Calls `f` with every active slot of `state`, in the order of [`TileCoder::tiles`]
     /// (for reads that need no buffer).
     pub fn visit(&self, state: &[f64], mut f: impl FnMut(u32)) {
         debug_assert_eq!(state.len(), self.vars());
-        let t = self.tilings as i64;
         let shift = 64 - self.bits;
-        for ((x, scale), bases) in
+        for ((&x, &scale), bases) in
             state.iter().zip(&self.scale).zip(self.base.chunks_exact(self.tilings))
         {
-            let q = (x * scale).floor() as i64;
-            let (m, r) = (q.div_euclid(t), q.rem_euclid(t));
+            let (hm, hm1, r) = self.split(x, scale);
             for (j, base) in bases.iter().enumerate() {
-                let k = if j as i64 <= r { m } else { m - 1 };
-                f((base.wrapping_add(k as u64).wrapping_mul(FIB) >> shift) as u32);
+                let h = if j as i64 <= r { hm } else { hm1 };
+                f((base.wrapping_add(h) >> shift) as u32);
             }
         }
     }
@@ -135,6 +149,9 @@ mod tests {
         let coder = TileCoder::new(&[4.0, 10.0], 32, 16);
         let mut out = [0u32; 64];
         coder.tiles(&[5.0, 47.0], &mut out);
+        let mut visited = Vec::new();
+        coder.visit(&[5.0, 47.0], |s| visited.push(s));
+        assert_eq!(visited, out);
         for j in 0..32 {
             let k0 = TileCoder::tile_coordinate(5.0, 4.0, 32, j);
             let k1 = TileCoder::tile_coordinate(47.0, 10.0, 32, j);
@@ -144,7 +161,9 @@ mod tests {
         // Hand-computed slot of variable 0, tiling 0, tile 1: base = splitmix(0).
         let base0 = splitmix(0);
         assert_eq!(base0, 0xE220_A839_7B1D_CDAF); // SplitMix64's first output for seed 0
-        assert_eq!(out[0], (base0.wrapping_add(1).wrapping_mul(FIB) >> 48) as u32);
+        assert_eq!(out[0], (base0.wrapping_add(FIB) >> 48) as u32);
+        // 0xE220A8397B1DCDAF + 0x9E3779B97F4A7C15 = 0x805821F2FA6849C4 (mod 2^64).
+        assert_eq!(out[0], 0x8058);
     }
 
     #[test]

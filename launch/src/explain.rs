@@ -46,7 +46,11 @@ pub fn main(args: ExplainArgs) -> anyhow::Result<ExitCode> {
         Ok(e) => e,
         Err(e) => return bad_input(format_args!("{file}: {e}")),
     };
-    let out = if args.dot { explanation.to_dot() } else { explanation.to_json() + "\n" };
+    let out = if args.dot {
+        explanation.to_dot()
+    } else {
+        explanation.to_json() + "\n"
+    };
     std::io::stdout().lock().write_all(out.as_bytes())?;
     Ok(ExitCode::SUCCESS)
 }

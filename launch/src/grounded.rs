@@ -51,7 +51,11 @@ pub fn main(args: GroundedArgs) -> anyhow::Result<ExitCode> {
     let credulous = match args.problem.as_deref() {
         None | Some("SE-GR") => false,
         Some("DC-GR") => true,
-        Some(other) => return bad_input(format_args!("unsupported problem {other}; supported: SE-GR, DC-GR")),
+        Some(other) => {
+            return bad_input(format_args!(
+                "unsupported problem {other}; supported: SE-GR, DC-GR"
+            ));
+        }
     };
     if credulous != args.argument.is_some() {
         return bad_input("-a ARG goes with -p DC-GR, and DC-GR needs -a ARG");
@@ -82,7 +86,11 @@ pub fn main(args: GroundedArgs) -> anyhow::Result<ExitCode> {
             let Some(a) = framework.find(arg) else {
                 return bad_input(format_args!("{file}: no argument {arg}"));
             };
-            writeln!(stdout, "{}", if labels[a] == Label::In { "YES" } else { "NO" })?;
+            writeln!(
+                stdout,
+                "{}",
+                if labels[a] == Label::In { "YES" } else { "NO" }
+            )?;
         }
         None => stdout.write_all(&framework.extension_line(labels))?,
     }

@@ -10,13 +10,19 @@ fn cycles(c: &mut Criterion) {
     let mut group = c.benchmark_group("cycles");
     group.throughput(Throughput::Elements(1));
     for takers in [2, 3] {
-        let config = WorldConfig { takers, taker_control: TakerControl::Keepaway, ..WorldConfig::default() };
+        let config = WorldConfig {
+            takers,
+            taker_control: TakerControl::Keepaway,
+            ..WorldConfig::default()
+        };
         let mut world = World::new(&config, 1).expect("valid config");
         // Warm up into a running episode so resets are part of the steady state.
         for _ in 0..10_000 {
             world.step();
         }
-        group.bench_function(format!("{takers}-takeaway"), |b| b.iter(|| black_box(world.step())));
+        group.bench_function(format!("{takers}-takeaway"), |b| {
+            b.iter(|| black_box(world.step()))
+        });
     }
     group.finish();
 }

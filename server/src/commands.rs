@@ -16,10 +16,19 @@ use std::f64::consts::PI;
 pub enum Command {
     #[default]
     None,
-    Dash { power: f64 },
-    Turn { moment: f64 },
-    Kick { power: f64, dir: f64 },
-    Tackle { arg: f64 },
+    Dash {
+        power: f64,
+    },
+    Turn {
+        moment: f64,
+    },
+    Kick {
+        power: f64,
+        dir: f64,
+    },
+    Tackle {
+        arg: f64,
+    },
 }
 
 /// Kick power rate for a ball at centre distance `dist` and bearing `bearing` (radians,
@@ -43,15 +52,24 @@ pub fn turn_effect(p: &Params, moment: f64, speed: f64) -> f64 {
 /// Tackle failure probability for the ball relative to the player (spec §1.7).
 pub fn tackle_fail_probability(p: &Params, me: &Player, ball_pos: V2) -> f64 {
     let rel = rotate(ball_pos - me.pos, -me.body);
-    let reach = if rel.x > 0.0 { p.tackle_dist } else { p.tackle_back_dist };
+    let reach = if rel.x > 0.0 {
+        p.tackle_dist
+    } else {
+        p.tackle_back_dist
+    };
     if reach <= 0.0 {
         return 1.0;
     }
-    (rel.x.abs() / reach).powf(p.tackle_exponent) + (rel.y.abs() / p.tackle_width).powf(p.tackle_exponent)
+    (rel.x.abs() / reach).powf(p.tackle_exponent)
+        + (rel.y.abs() / p.tackle_width).powf(p.tackle_exponent)
 }
 
 fn random_polar(rng: &mut Pcg64Mcg, max: f64) -> V2 {
-    if max > 0.0 { polar(rng.random_range(0.0..max), rng.random_range(-PI..PI)) } else { V2::zeros() }
+    if max > 0.0 {
+        polar(rng.random_range(0.0..max), rng.random_range(-PI..PI))
+    } else {
+        V2::zeros()
+    }
 }
 
 /// Applies `cmd` of player `me` at command time. Frozen players must be filtered by the
@@ -125,7 +143,10 @@ pub fn apply(cmd: Command, me: &mut Player, ball: &mut Ball, p: &Params, rng: &m
             let noise = if p.kick_rand > 0.0 && p.tackle_rand_factor > 0.0 {
                 let pos_rate = 0.5 + 0.5 * (1.0 - fail);
                 let speed_rate = 0.5 + 0.5 * ball.vel.norm() / (p.ball_speed_max * p.ball_decay);
-                random_polar(rng, p.kick_rand * p.tackle_rand_factor * (pos_rate + speed_rate))
+                random_polar(
+                    rng,
+                    p.kick_rand * p.tackle_rand_factor * (pos_rate + speed_rate),
+                )
             } else {
                 V2::zeros()
             };
@@ -148,10 +169,23 @@ mod tests {
     #[test]
     fn turn_at_running_speed_is_limited_to_60_degrees() {
         let (p, mut rng) = quiet();
-        let mut me = Player { vel: v2(0.4, 0.0), ..Player::default() };
+        let mut me = Player {
+            vel: v2(0.4, 0.0),
+            ..Player::default()
+        };
         let mut ball = Ball::default();
-        apply(Command::Turn { moment: 180.0 }, &mut me, &mut ball, &p, &mut rng);
-        assert!((me.body.to_degrees() - 60.0).abs() < 1e-9, "{}", me.body.to_degrees());
+        apply(
+            Command::Turn { moment: 180.0 },
+            &mut me,
+            &mut ball,
+            &p,
+            &mut rng,
+        );
+        assert!(
+            (me.body.to_degrees() - 60.0).abs() < 1e-9,
+            "{}",
+            me.body.to_degrees()
+        );
     }
 
     /// Spec §7.12: ball touching the front of the body → 100 %; at the kickable edge behind
@@ -161,27 +195,96 @@ mod tests {
         let (p, mut rng) = quiet();
         let touch = p.player_size + p.ball_size;
         let mut me = Player::default();
-        let mut ball = Ball { pos: v2(touch, 0.0), ..Ball::default() };
-        apply(Command::Kick { power: 100.0, dir: 0.0 }, &mut me, &mut ball, &p, &mut rng);
+        let mut ball = Ball {
+            pos: v2(touch, 0.0),
+            ..Ball::default()
+        };
+        apply(
+            Command::Kick {
+                power: 100.0,
+                dir: 0.0,
+            },
+            &mut me,
+            &mut ball,
+            &p,
+            &mut rng,
+        );
         assert!((ball.accel.norm() - 2.7).abs() < 1e-12);
 
-        let mut ball = Ball { pos: v2(-p.kickable_area(), 0.0), ..Ball::default() };
-        apply(Command::Kick { power: 100.0, dir: 0.0 }, &mut me, &mut ball, &p, &mut rng);
-        assert!((ball.accel.norm() - 1.35).abs() < 1e-12, "{}", ball.accel.norm());
+        let mut ball = Ball {
+            pos: v2(-p.kickable_area(), 0.0),
+            ..Ball::default()
+        };
+        apply(
+            Command::Kick {
+                power: 100.0,
+                dir: 0.0,
+            },
+            &mut me,
+            &mut ball,
+            &p,
+            &mut rng,
+        );
+        assert!(
+            (ball.accel.norm() - 1.35).abs() < 1e-12,
+            "{}",
+            ball.accel.norm()
+        );
 
-        let mut ball = Ball { pos: v2(p.kickable_area() + 0.01, 0.0), ..Ball::default() };
-        apply(Command::Kick { power: 100.0, dir: 0.0 }, &mut me, &mut ball, &p, &mut rng);
-        assert_eq!(ball.accel, V2::zeros(), "a ball out of reach cannot be kicked");
+        let mut ball = Ball {
+            pos: v2(p.kickable_area() + 0.01, 0.0),
+            ..Ball::default()
+        };
+        apply(
+            Command::Kick {
+                power: 100.0,
+                dir: 0.0,
+            },
+            &mut me,
+            &mut ball,
+            &p,
+            &mut rng,
+        );
+        assert_eq!(
+            ball.accel,
+            V2::zeros(),
+            "a ball out of reach cannot be kicked"
+        );
     }
 
     #[test]
     fn kicks_of_two_players_add_up() {
         let (p, mut rng) = quiet();
         let mut a = Player::default();
-        let mut b = Player { pos: v2(0.77, 0.0), body: PI, ..Player::default() };
-        let mut ball = Ball { pos: v2(0.385, 0.0), ..Ball::default() };
-        apply(Command::Kick { power: 50.0, dir: 90.0 }, &mut a, &mut ball, &p, &mut rng);
-        apply(Command::Kick { power: 50.0, dir: -90.0 }, &mut b, &mut ball, &p, &mut rng);
+        let mut b = Player {
+            pos: v2(0.77, 0.0),
+            body: PI,
+            ..Player::default()
+        };
+        let mut ball = Ball {
+            pos: v2(0.385, 0.0),
+            ..Ball::default()
+        };
+        apply(
+            Command::Kick {
+                power: 50.0,
+                dir: 90.0,
+            },
+            &mut a,
+            &mut ball,
+            &p,
+            &mut rng,
+        );
+        apply(
+            Command::Kick {
+                power: 50.0,
+                dir: -90.0,
+            },
+            &mut b,
+            &mut ball,
+            &p,
+            &mut rng,
+        );
         assert!(ball.accel.x.abs() < 1e-12);
         assert!((ball.accel.y - 2.7).abs() < 1e-9, "{:?}", ball.accel);
     }
@@ -190,12 +293,30 @@ mod tests {
     fn tackle_freezes_and_pushes_a_ball_straight_ahead() {
         let (p, mut rng) = quiet();
         let mut me = Player::default();
-        let mut ball = Ball { pos: v2(0.5, 0.0), ..Ball::default() };
-        apply(Command::Tackle { arg: 0.0 }, &mut me, &mut ball, &p, &mut rng);
+        let mut ball = Ball {
+            pos: v2(0.5, 0.0),
+            ..Ball::default()
+        };
+        apply(
+            Command::Tackle { arg: 0.0 },
+            &mut me,
+            &mut ball,
+            &p,
+            &mut rng,
+        );
         assert_eq!(me.freeze, p.tackle_cycles);
         assert!(ball.accel.x > 2.6 && ball.accel.y.abs() < 1e-12);
-        let mut behind = Ball { pos: v2(-0.5, 0.0), ..Ball::default() };
-        apply(Command::Tackle { arg: 0.0 }, &mut me, &mut behind, &p, &mut rng);
+        let mut behind = Ball {
+            pos: v2(-0.5, 0.0),
+            ..Ball::default()
+        };
+        apply(
+            Command::Tackle { arg: 0.0 },
+            &mut me,
+            &mut behind,
+            &p,
+            &mut rng,
+        );
         assert_eq!(behind.accel, V2::zeros(), "v12+ backward tackles fail");
     }
 
@@ -204,7 +325,13 @@ mod tests {
         let (p, mut rng) = quiet();
         let mut me = Player::default();
         let mut ball = Ball::default();
-        apply(Command::Dash { power: -100.0 }, &mut me, &mut ball, &p, &mut rng);
+        apply(
+            Command::Dash { power: -100.0 },
+            &mut me,
+            &mut ball,
+            &p,
+            &mut rng,
+        );
         assert!((me.accel.x + 0.6).abs() < 1e-12);
     }
 }

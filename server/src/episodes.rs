@@ -65,7 +65,10 @@ pub struct EpisodeStats {
 impl EpisodeStats {
     /// Statistics for a run of `total_cycles`; "final" means ending in its last 10 %.
     pub fn new(total_cycles: u64) -> EpisodeStats {
-        EpisodeStats { total_cycles, ..EpisodeStats::default() }
+        EpisodeStats {
+            total_cycles,
+            ..EpisodeStats::default()
+        }
     }
 
     pub fn add(&mut self, r: &EpisodeRecord) {
@@ -103,7 +106,11 @@ impl EpisodeStats {
 }
 
 fn seconds(cycles: u64, episodes: u64) -> f64 {
-    if episodes == 0 { 0.0 } else { cycles as f64 / episodes as f64 / 10.0 }
+    if episodes == 0 {
+        0.0
+    } else {
+        cycles as f64 / episodes as f64 / 10.0
+    }
 }
 
 /// `summary.json` of a standalone run (the contract's fields that need takers are absent).
@@ -132,7 +139,10 @@ pub struct Summary {
 /// Writes `value` as pretty JSON to `path` atomically: a temporary file in the same folder,
 /// then a rename.
 pub fn write_json_atomic<T: Serialize>(path: &Path, value: &T) -> io::Result<()> {
-    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("summary.json");
+    let name = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .unwrap_or("summary.json");
     let tmp = path.with_file_name(format!(".{name}.tmp"));
     {
         let mut f = std::fs::File::create(&tmp)?;
@@ -148,7 +158,13 @@ mod tests {
     use super::*;
 
     fn rec(episode: u64, start: u64, end: u64, reason: EndReason) -> EpisodeRecord {
-        EpisodeRecord { episode, start_cycle: start, end_cycle: end, duration_cycles: end - start, reason }
+        EpisodeRecord {
+            episode,
+            start_cycle: start,
+            end_cycle: end,
+            duration_cycles: end - start,
+            reason,
+        }
     }
 
     #[test]
@@ -172,7 +188,14 @@ mod tests {
         assert_eq!(s.episodes(), 3);
         assert!((s.mean_seconds() - 95.0 / 3.0).abs() < 1e-9);
         assert!((s.final_mean_seconds() - 5.0).abs() < 1e-9);
-        assert_eq!(s.ends(), EndCounts { taken: 2, out: 1, timeout: 0 });
+        assert_eq!(
+            s.ends(),
+            EndCounts {
+                taken: 2,
+                out: 1,
+                timeout: 0
+            }
+        );
     }
 
     #[test]
@@ -181,8 +204,13 @@ mod tests {
         let path = dir.path().join("summary.json");
         write_json_atomic(&path, &serde_json::json!({"a": 1})).unwrap();
         write_json_atomic(&path, &serde_json::json!({"a": 2})).unwrap();
-        let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
         assert_eq!(v["a"], 2);
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary file left");
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            1,
+            "no temporary file left"
+        );
     }
 }

@@ -75,7 +75,11 @@ pub fn in_cone(width: f64, start: V2, end: V2, obj: V2) -> bool {
 pub fn ang_in_interval(ang: f64, min: f64, max: f64) -> bool {
     let wrap = |a: f64| if a < 0.0 { a + 2.0 * PI } else { a };
     let (ang, min, max) = (wrap(ang), wrap(min), wrap(max));
-    if min < max { min < ang && ang < max } else { !(max < ang && ang < min) }
+    if min < max {
+        min < ang && ang < max
+    } else {
+        !(max < ang && ang < min)
+    }
 }
 
 #[cfg(test)]

@@ -49,16 +49,30 @@ pub fn hand_coded_choice(v: &KeeperView<'_>) -> Option<usize> {
     let holder = v.pred.keepers_by_ball[0];
     let hp = v.keepers[holder].pos;
     let mut by_holder = [0usize; MAX_KEEPERS];
-    sort_by_key(&mut by_holder[..nk], |k| (v.keepers[k].pos - hp).norm_squared());
-    let nearest_taker = v.takers.iter().map(|t| (t.pos - hp).norm()).fold(f64::INFINITY, f64::min);
+    sort_by_key(&mut by_holder[..nk], |k| {
+        (v.keepers[k].pos - hp).norm_squared()
+    });
+    let nearest_taker = v
+        .takers
+        .iter()
+        .map(|t| (t.pos - hp).norm())
+        .fold(f64::INFINITY, f64::min);
     if nearest_taker > v.hold_distance {
         return None;
     }
     let mut best = (0, HOLD_SCORE);
     for (i, &k) in by_holder[..nk].iter().enumerate().skip(1) {
         let kp = v.keepers[k].pos;
-        let dist = v.takers.iter().map(|t| (t.pos - kp).norm()).fold(f64::INFINITY, f64::min);
-        let ang = v.takers.iter().map(|t| angle_at(hp, kp, t.pos).to_degrees()).fold(f64::INFINITY, f64::min);
+        let dist = v
+            .takers
+            .iter()
+            .map(|t| (t.pos - kp).norm())
+            .fold(f64::INFINITY, f64::min);
+        let ang = v
+            .takers
+            .iter()
+            .map(|t| angle_at(hp, kp, t.pos).to_degrees())
+            .fold(f64::INFINITY, f64::min);
         let score = DIST_WEIGHT * dist + ang;
         if score > best.1 {
             best = (i, score);
@@ -75,7 +89,13 @@ pub fn decide(v: &KeeperView<'_>, k: usize, memory: &mut KeeperMemory) -> Comman
         return with_ball(v, k, memory);
     }
     if v.pred.fastest_keeper == k {
-        return skills::intercept(p, me, v.pred, v.pred.keeper_cycles[k], v.pred.fastest_taker_cycles);
+        return skills::intercept(
+            p,
+            me,
+            v.pred,
+            v.pred.keeper_cycles[k],
+            v.pred.fastest_taker_cycles,
+        );
     }
     get_open(v, k)
 }
@@ -88,7 +108,9 @@ fn with_ball(v: &KeeperView<'_>, k: usize, memory: &mut KeeperMemory) -> Command
         _ => hand_coded_choice(v).map(|i| {
             let mut by_me = [0usize; MAX_KEEPERS];
             let nk = v.keepers.len();
-            sort_by_key(&mut by_me[..nk], |j| (v.keepers[j].pos - me.pos).norm_squared());
+            sort_by_key(&mut by_me[..nk], |j| {
+                (v.keepers[j].pos - me.pos).norm_squared()
+            });
             by_me[i]
         }),
     };
@@ -115,8 +137,7 @@ fn get_open(v: &KeeperView<'_>, k: usize) -> Command {
             continue;
         }
         let point = v.pred.grid[g];
-        let d = (me.pos - point).norm();
-        let congestion = v.pred.grid_congestion[g] - if d > 0.0 { 1.0 / d } else { 0.0 };
+        let congestion = v.pred.grid_congestion[g] - v.pred.grid_keeper_term[g][k];
         if best.is_none_or(|(_, c)| congestion < c) {
             best = Some((point, congestion));
         }
@@ -133,23 +154,46 @@ fn get_open(v: &KeeperView<'_>, k: usize) -> Command {
 mod tests {
     use super::*;
 
-    fn view<'a>(p: &'a Params, ball: &'a Ball, keepers: &'a [Player], takers: &'a [Player], pred: &'a mut Predictions) -> KeeperView<'a> {
+    fn view<'a>(
+        p: &'a Params,
+        ball: &'a Ball,
+        keepers: &'a [Player],
+        takers: &'a [Player],
+        pred: &'a mut Predictions,
+    ) -> KeeperView<'a> {
         pred.update(p, 40.0, ball, keepers, takers);
-        KeeperView { p, ball, keepers, takers, pred, hold_distance: 5.0, cycle: 10 }
+        KeeperView {
+            p,
+            ball,
+            keepers,
+            takers,
+            pred,
+            hold_distance: 5.0,
+            cycle: 10,
+        }
     }
 
     fn at(x: f64, y: f64) -> Player {
-        Player { pos: v2(x, y), ..Player::default() }
+        Player {
+            pos: v2(x, y),
+            ..Player::default()
+        }
     }
 
     #[test]
     fn holds_when_no_taker_is_near_and_passes_to_the_open_teammate_under_pressure() {
         let p = Params::v15().noiseless();
-        let ball = Ball { pos: v2(0.8, 0.0), ..Ball::default() };
+        let ball = Ball {
+            pos: v2(0.8, 0.0),
+            ..Ball::default()
+        };
         let keepers = [at(0.0, 0.0), at(10.0, 0.0), at(0.0, 10.0)];
         let far = [at(-10.0, -10.0), at(-12.0, -10.0)];
         let mut pred = Predictions::default();
-        assert_eq!(hand_coded_choice(&view(&p, &ball, &keepers, &far, &mut pred)), None);
+        assert_eq!(
+            hand_coded_choice(&view(&p, &ball, &keepers, &far, &mut pred)),
+            None
+        );
 
         // A taker presses the holder and another covers keeper 1: pass to keeper 2 (the
         // second closest to the holder, rank 2).

@@ -11,7 +11,11 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 #[derive(Debug, Parser)]
-#[command(name = "aarl-server", version, about = "The aarl field server (N-Takeaway simulation)")]
+#[command(
+    name = "aarl-server",
+    version,
+    about = "The aarl field server (N-Takeaway simulation)"
+)]
 struct Cli {
     /// Run the simulation alone with the keepaway framework's hand-coded takers.
     #[arg(long)]
@@ -134,7 +138,11 @@ fn main() -> ExitCode {
         Ok(s) => {
             println!(
                 "{} episodes in {:.2} simulated hours: mean {:.2} s (final {:.2} s), {:.0} cycles/s",
-                s.episodes, s.simulated_hours, s.mean_episode_seconds, s.final_mean_episode_seconds, s.cycles_per_second
+                s.episodes,
+                s.simulated_hours,
+                s.mean_episode_seconds,
+                s.final_mean_episode_seconds,
+                s.cycles_per_second
             );
             ExitCode::SUCCESS
         }

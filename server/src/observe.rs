@@ -39,12 +39,20 @@ pub fn quantize_point(observer: V2, point: V2) -> V2 {
 /// A velocity as seen: speed to 0.01 m/cycle, direction to 1°.
 pub fn quantize_velocity(vel: V2) -> V2 {
     let s = quantize(vel.norm(), 0.01);
-    if s == 0.0 { V2::zeros() } else { polar(s, round_degrees(dir(vel))) }
+    if s == 0.0 {
+        V2::zeros()
+    } else {
+        polar(s, round_degrees(dir(vel)))
+    }
 }
 
 /// The exact wire form of a body (body angle in degrees).
 pub fn exact(pos: V2, vel: V2, body: f64) -> Body {
-    Body { pos: [pos.x, pos.y], vel: [vel.x, vel.y], body_deg: norm_angle(body).to_degrees() }
+    Body {
+        pos: [pos.x, pos.y],
+        vel: [vel.x, vel.y],
+        body_deg: norm_angle(body).to_degrees(),
+    }
 }
 
 /// The wire form of `pl` as `observer` sees it (exact for the observer itself).
@@ -54,7 +62,11 @@ pub fn seen(observer: V2, pos: V2, vel: V2, body: f64) -> Body {
     }
     let q = quantize_point(observer, pos);
     let v = quantize_velocity(vel);
-    Body { pos: [q.x, q.y], vel: [v.x, v.y], body_deg: norm_angle(body).to_degrees().round_ties_even() }
+    Body {
+        pos: [q.x, q.y],
+        vel: [v.x, v.y],
+        body_deg: norm_angle(body).to_degrees().round_ties_even(),
+    }
 }
 
 /// A player in the requested mode.

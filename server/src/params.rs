@@ -148,7 +148,12 @@ impl Params {
 
     /// The same constants with every random term at zero.
     pub const fn noiseless(self) -> Params {
-        Params { ball_rand: 0.0, player_rand: 0.0, kick_rand: 0.0, ..self }
+        Params {
+            ball_rand: 0.0,
+            player_rand: 0.0,
+            kick_rand: 0.0,
+            ..self
+        }
     }
 
     /// Centre distance within which a player may kick: `player_size + ball_size +
@@ -177,7 +182,10 @@ mod tests {
         assert_eq!(classic.kick_rand, 0.0);
         assert!((v15.kickable_area() - 1.085).abs() < 1e-12);
         let quiet = v15.noiseless();
-        assert_eq!((quiet.ball_rand, quiet.player_rand, quiet.kick_rand), (0.0, 0.0, 0.0));
+        assert_eq!(
+            (quiet.ball_rand, quiet.player_rand, quiet.kick_rand),
+            (0.0, 0.0, 0.0)
+        );
     }
 
     #[test]

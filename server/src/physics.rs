@@ -163,16 +163,21 @@ pub fn resolve_collisions(
             break;
         }
         any = true;
-        for i in 0..n {
-            if scratch.count[i] > 0 {
-                pos[i] = scratch.target[i] / f64::from(scratch.count[i]);
-                scratch.collided[i] = true;
+        let moved = pos
+            .iter_mut()
+            .zip(&scratch.target)
+            .zip(&scratch.count)
+            .zip(&mut scratch.collided);
+        for (((p, &target), &count), collided) in moved {
+            if count > 0 {
+                *p = target / f64::from(count);
+                *collided = true;
             }
         }
     }
-    for i in 0..n {
-        if scratch.collided[i] {
-            vel[i] *= -0.1;
+    for (v, &collided) in vel.iter_mut().zip(&scratch.collided) {
+        if collided {
+            *v *= -0.1;
         }
     }
     any
@@ -193,7 +198,10 @@ mod tests {
     #[test]
     fn ball_kicked_at_full_speed_rolls_45_metres() {
         let (p, mut rng) = quiet();
-        let mut ball = Ball { accel: v2(2.7, 0.0), ..Ball::default() };
+        let mut ball = Ball {
+            accel: v2(2.7, 0.0),
+            ..Ball::default()
+        };
         move_ball(&mut ball, &p, &mut rng);
         assert!((ball.pos.x - 2.7).abs() < 1e-12);
         for n in 2..=10 {
@@ -228,7 +236,11 @@ mod tests {
     #[test]
     fn speeds_are_clipped_before_noise() {
         let (p, mut rng) = quiet();
-        let mut ball = Ball { accel: v2(10.0, 0.0), vel: v2(2.5, 0.0), ..Ball::default() };
+        let mut ball = Ball {
+            accel: v2(10.0, 0.0),
+            vel: v2(2.5, 0.0),
+            ..Ball::default()
+        };
         move_ball(&mut ball, &p, &mut rng);
         assert!((ball.pos.x - 3.0).abs() < 1e-12);
     }
@@ -241,7 +253,13 @@ mod tests {
         let mut vel = [v2(1.0, 0.0); 4];
         let radius = [0.085, 0.3, 0.3, 0.3];
         let mut scratch = CollisionScratch::default();
-        assert!(resolve_collisions(&mut pos, &mut vel, &radius, &mut scratch, &mut rng));
+        assert!(resolve_collisions(
+            &mut pos,
+            &mut vel,
+            &radius,
+            &mut scratch,
+            &mut rng
+        ));
         for i in 0..4 {
             for j in i + 1..4 {
                 assert!((pos[i] - pos[j]).norm() >= radius[i] + radius[j] - 1e-9);

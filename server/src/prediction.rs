@@ -26,6 +26,8 @@ pub struct Predictions {
     /// Ball position and velocity after `i` cycles without noise, `i = 0..=HORIZON`.
     pub ball_pos: [V2; HORIZON + 1],
     pub ball_vel: [V2; HORIZON + 1],
+    /// Interception cycles of each keeper; exact for the fastest keeper, while a keeper that
+    /// cannot beat the keepers nearer the ball is only known to be slower ([`UNREACHABLE`]).
     pub keeper_cycles: [u32; MAX_KEEPERS],
     pub taker_cycles: [u32; MAX_TAKERS],
     /// Keeper with the fewest interception cycles (ties: lowest id).
@@ -43,6 +45,9 @@ pub struct Predictions {
     pub grid_open: [bool; GRID],
     /// Σ over all players of 1/distance to the grid point (a keeper subtracts its own term).
     pub grid_congestion: [f64; GRID],
+    /// Each keeper's term 1/distance in `grid_congestion` (0 at distance 0). Both are only
+    /// filled for open points.
+    pub grid_keeper_term: [[f64; MAX_KEEPERS]; GRID],
 }
 
 impl Default for Predictions {
@@ -59,6 +64,7 @@ impl Default for Predictions {
             grid: [V2::zeros(); GRID],
             grid_open: [false; GRID],
             grid_congestion: [0.0; GRID],
+            grid_keeper_term: [[0.0; MAX_KEEPERS]; GRID],
         }
     }
 }
@@ -67,7 +73,11 @@ impl Default for Predictions {
 #[inline]
 pub fn drift(p: &Params, pos: V2, vel: V2, cycles: u32) -> V2 {
     let d = p.player_decay;
-    let sum = if cycles == 0 { 0.0 } else { (1.0 - d.powi(cycles as i32)) / (1.0 - d) };
+    let sum = if cycles == 0 {
+        0.0
+    } else {
+        (1.0 - d.powi(cycles as i32)) / (1.0 - d)
+    };
     pos + vel * sum
 }
 
@@ -106,7 +116,10 @@ impl DashTable {
     fn new(p: &Params) -> DashTable {
         let a = p.max_power * p.dash_power_rate * p.effort;
         let d = p.player_decay;
-        let mut t = DashTable { geo: [0.0; HORIZON + 1], push: [0.0; HORIZON + 1] };
+        let mut t = DashTable {
+            geo: [0.0; HORIZON + 1],
+            push: [0.0; HORIZON + 1],
+        };
         let (mut v, mut x, mut g, mut dk) = (0.0, 0.0, 0.0, 1.0);
         for k in 1..=HORIZON {
             v += a;
@@ -125,10 +138,17 @@ impl DashTable {
 /// range, modelling up to five turns (one cycle each, at the turn capacity of the current
 /// speed) followed by full-power dashes, as keepaway's `getInterceptionPointBall` does.
 pub fn interception_cycles(p: &Params, me: &Player, ball_pos: &[V2; HORIZON + 1]) -> u32 {
-    interception_cycles_with(p, &DashTable::new(p), me, ball_pos)
+    interception_cycles_with(p, &DashTable::new(p), me, ball_pos, HORIZON)
 }
 
-fn interception_cycles_with(p: &Params, table: &DashTable, me: &Player, ball_pos: &[V2; HORIZON + 1]) -> u32 {
+/// [`interception_cycles`] looking no further than `max_cycles`.
+fn interception_cycles_with(
+    p: &Params,
+    table: &DashTable,
+    me: &Player,
+    ball_pos: &[V2; HORIZON + 1],
+    max_cycles: usize,
+) -> u32 {
     let ka = p.kickable_area();
     if (ball_pos[0] - me.pos).norm() < ka {
         return 0;
@@ -140,18 +160,21 @@ fn interception_cycles_with(p: &Params, table: &DashTable, me: &Player, ball_pos
     let facing = polar(1.0, me.body);
     let cos_turn = when_to_turn.cos();
     let straight_ok = speed0 + dash <= p.player_speed_max;
-    for (i, &b) in ball_pos.iter().enumerate().skip(1) {
-        // The farthest a player can get in i cycles is dashing straight from its velocity.
-        if (b - me.pos).norm() - ka > speed0 * table.geo[i] + table.push[i] {
+    for (i, &b) in ball_pos.iter().enumerate().take(max_cycles + 1).skip(1) {
+        let rel = b - roll;
+        let headed = rel.dot(&facing) > cos_turn * rel.norm();
+        // The farthest a player can get in i cycles is dashing straight from its velocity,
+        // after a turn cycle if it is not headed for the point.
+        let reach = speed0 * table.geo[i] + table.push[if headed { i } else { i - 1 }] + ka;
+        if (b - me.pos).norm_squared() > reach * reach {
             continue;
         }
-        let rel = b - roll;
         let (mut pos, mut vel, mut body) = (me.pos, me.vel, me.body);
         let mut turns = 0;
-        if straight_ok && rel.dot(&facing) > cos_turn * rel.norm() {
+        if straight_ok && headed {
             // Already headed for the point: no turn, and the dashes in closed form.
             pos += vel * table.geo[i] + facing * table.push[i];
-            if (pos - b).norm() < ka || (pos - roll).norm() > rel.norm() - ka {
+            if (pos - b).norm_squared() < ka * ka || (pos - roll).norm() > rel.norm() - ka {
                 return i as u32;
             }
             continue;
@@ -204,7 +227,14 @@ impl Predictions {
     }
 
     /// Rebuilds all predictions for this cycle.
-    pub fn update(&mut self, p: &Params, field: f64, ball: &Ball, keepers: &[Player], takers: &[Player]) {
+    pub fn update(
+        &mut self,
+        p: &Params,
+        field: f64,
+        ball: &Ball,
+        keepers: &[Player],
+        takers: &[Player],
+    ) {
         self.ball_pos[0] = ball.pos;
         self.ball_vel[0] = ball.vel;
         for i in 1..=HORIZON {
@@ -212,22 +242,34 @@ impl Predictions {
             self.ball_vel[i] = self.ball_vel[i - 1] * p.ball_decay;
         }
         let table = DashTable::new(p);
-        let mut fastest = 0;
-        for (k, pl) in keepers.iter().enumerate() {
-            self.keeper_cycles[k] = interception_cycles_with(p, &table, pl, &self.ball_pos);
-            if self.keeper_cycles[k] < self.keeper_cycles[fastest] {
-                fastest = k;
+        let b = ball.pos;
+        sort_by_key(&mut self.keepers_by_ball[..keepers.len()], |k| {
+            (keepers[k].pos - b).norm_squared()
+        });
+        sort_by_key(&mut self.takers_by_ball[..takers.len()], |t| {
+            (takers[t].pos - b).norm_squared()
+        });
+        // Only the fastest keeper's cycles are used: look at keepers nearest first and never
+        // further than the best so far (ties still go to the lowest id).
+        let (mut fastest, mut best) = (0, UNREACHABLE);
+        for &k in &self.keepers_by_ball[..keepers.len()] {
+            let cap = if best == UNREACHABLE {
+                HORIZON
+            } else {
+                best as usize
+            };
+            let c = interception_cycles_with(p, &table, &keepers[k], &self.ball_pos, cap);
+            self.keeper_cycles[k] = c;
+            if (c, k) < (best, fastest) {
+                (fastest, best) = (k, c);
             }
         }
         self.fastest_keeper = fastest;
         self.fastest_taker_cycles = UNREACHABLE;
         for (t, pl) in takers.iter().enumerate() {
-            self.taker_cycles[t] = interception_cycles_with(p, &table, pl, &self.ball_pos);
+            self.taker_cycles[t] = interception_cycles_with(p, &table, pl, &self.ball_pos, HORIZON);
             self.fastest_taker_cycles = self.fastest_taker_cycles.min(self.taker_cycles[t]);
         }
-        let b = ball.pos;
-        sort_by_key(&mut self.keepers_by_ball[..keepers.len()], |k| (keepers[k].pos - b).norm_squared());
-        sort_by_key(&mut self.takers_by_ball[..takers.len()], |t| (takers[t].pos - b).norm_squared());
 
         // Get-open grid: 5 × 5 points inside the region shrunk by 15 % on each side.
         let pass_from = self.ball_at(self.keeper_cycles[fastest]);
@@ -238,13 +280,25 @@ impl Predictions {
                 let g = i * 5 + j;
                 let point = v2(start + i as f64 * mesh, start + j as f64 * mesh);
                 self.grid[g] = point;
-                self.grid_open[g] = !takers.iter().any(|t| in_cone(CONE_WIDTH, pass_from, point, t.pos));
+                self.grid_open[g] = !takers
+                    .iter()
+                    .any(|t| in_cone(CONE_WIDTH, pass_from, point, t.pos));
+                if !self.grid_open[g] {
+                    // Blocked points are never chosen: their congestion is not needed.
+                    continue;
+                }
+                let inv = |pl: &Player| {
+                    let d2 = (pl.pos - point).norm_squared();
+                    if d2 > 0.0 { d2.sqrt().recip() } else { 0.0 }
+                };
                 let mut congestion = 0.0;
-                for pl in keepers.iter().chain(takers) {
-                    let d = (pl.pos - point).norm();
-                    if d > 0.0 {
-                        congestion += 1.0 / d;
-                    }
+                for (k, pl) in keepers.iter().enumerate() {
+                    let term = inv(pl);
+                    self.grid_keeper_term[g][k] = term;
+                    congestion += term;
+                }
+                for pl in takers {
+                    congestion += inv(pl);
                 }
                 self.grid_congestion[g] = congestion;
             }
@@ -264,8 +318,15 @@ mod tests {
         ball_pos[0] = v2(5.0, 0.0);
         // Dash displacements 0.6, 0.84, 0.936, 0.974, ... → 4.31 m after 5 cycles.
         assert_eq!(interception_cycles(&p, &me, &ball_pos), 5);
-        let behind = Player { body: std::f64::consts::PI, ..Player::default() };
-        assert_eq!(interception_cycles(&p, &behind, &ball_pos), 6, "one turn first");
+        let behind = Player {
+            body: std::f64::consts::PI,
+            ..Player::default()
+        };
+        assert_eq!(
+            interception_cycles(&p, &behind, &ball_pos),
+            6,
+            "one turn first"
+        );
         let far = [v2(100.0, 0.0); HORIZON + 1];
         assert_eq!(interception_cycles(&p, &me, &far), UNREACHABLE);
     }

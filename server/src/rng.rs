@@ -71,7 +71,13 @@ mod tests {
 
     #[test]
     fn streams_are_distinct_and_reproducible() {
-        let tags = [Stream::Physics, Stream::Resets, Stream::TieBreaks, Stream::Agent(0), Stream::Agent(1)];
+        let tags = [
+            Stream::Physics,
+            Stream::Resets,
+            Stream::TieBreaks,
+            Stream::Agent(0),
+            Stream::Agent(1),
+        ];
         let seeds: Vec<u64> = tags.iter().map(|&s| derive_seed(7, s)).collect();
         for i in 0..seeds.len() {
             for j in i + 1..seeds.len() {

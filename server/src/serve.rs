@@ -36,7 +36,10 @@ pub enum ServeError {
     #[error(transparent)]
     Session(#[from] SessionError),
     #[error("{path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
 }
 
 impl ServeError {
@@ -46,7 +49,12 @@ impl ServeError {
 }
 
 /// Serves one run; returns when the run is over (or `stop` was raised).
-pub fn serve(config: &Path, run_id: u64, out: &Path, stop: &AtomicBool) -> Result<ServerStats, ServeError> {
+pub fn serve(
+    config: &Path,
+    run_id: u64,
+    out: &Path,
+    stop: &AtomicBool,
+) -> Result<ServerStats, ServeError> {
     let file = ServerRunFile::load(config)?;
     let world_config = file.world_config(run_id);
     world_config.validate()?;
@@ -60,10 +68,17 @@ pub fn serve(config: &Path, run_id: u64, out: &Path, stop: &AtomicBool) -> Resul
     let mut episodes = EpisodeWriter::new(BufWriter::new(csv_file)).map_err(io(&csv_path))?;
     let cycles = file.cycles();
     let mut stats = EpisodeStats::new(cycles);
-    let opts = SessionOptions { cycles, realtime: file.realtime, stop };
+    let opts = SessionOptions {
+        cycles,
+        realtime: file.realtime,
+        stop,
+    };
 
     let (session, exchange) = if world_config.taker_control == TakerControl::Keepaway {
-        (session::run(&mut world, None, &mut episodes, &mut stats, opts)?, None)
+        (
+            session::run(&mut world, None, &mut episodes, &mut stats, opts)?,
+            None,
+        )
     } else {
         let domain = Domain::new(run_id)?;
         let wait = WaitStrategy::spin_then_block(file.runtime.spin());

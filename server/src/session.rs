@@ -64,7 +64,11 @@ pub enum SessionError {
     #[error("the takers did not answer decision cycle {cycle}: {source}")]
     Link { cycle: u64, source: LinkError },
     #[error("taker {taker} sent an invalid action at cycle {cycle}: {source}")]
-    Action { taker: usize, cycle: u64, source: ActionError },
+    Action {
+        taker: usize,
+        cycle: u64,
+        source: ActionError,
+    },
     #[error("taker {taker} sent action code {code}, which is not an action of this game")]
     ActionCode { taker: usize, code: u32 },
     #[error("writing episodes.csv: {0}")]
@@ -120,11 +124,19 @@ pub fn run<W: Write>(
                 if *digest.get_or_insert(msg.grounded_digest) != msg.grounded_digest {
                     disagree = true;
                 }
-                let action = TakerAction::from_code(msg.action, n)
-                    .map_err(|_| SessionError::ActionCode { taker, code: msg.action })?;
+                let action = TakerAction::from_code(msg.action, n).map_err(|_| {
+                    SessionError::ActionCode {
+                        taker,
+                        code: msg.action,
+                    }
+                })?;
                 world
                     .set_taker_action(taker, action)
-                    .map_err(|source| SessionError::Action { taker, cycle, source })?;
+                    .map_err(|source| SessionError::Action {
+                        taker,
+                        cycle,
+                        source,
+                    })?;
             }
             if disagree {
                 report.agreement_violations += 1;
@@ -175,7 +187,11 @@ mod tests {
             self.calls += 1;
             for (i, (obs, slot)) in observations.iter().zip(actions.iter_mut()).enumerate() {
                 assert!(obs.is_decision());
-                let digest = if self.disagree && i == 1 && self.calls % 2 == 1 { 7 } else { 1 };
+                let digest = if self.disagree && i == 1 && self.calls % 2 == 1 {
+                    7
+                } else {
+                    1
+                };
                 *slot = Some(ActionMsg {
                     header: obs.header,
                     action: TakerAction::TackleBall.code(),
@@ -192,13 +208,20 @@ mod tests {
     }
 
     fn run_with(disagree: bool, cycles: u64) -> (SessionReport, Vec<u8>, u64) {
-        let config = WorldConfig { takers: 2, ..WorldConfig::default() };
+        let config = WorldConfig {
+            takers: 2,
+            ..WorldConfig::default()
+        };
         let mut world = World::new(&config, 3).unwrap();
         let mut link = Scripted { calls: 0, disagree };
         let mut csv = EpisodeWriter::new(Vec::new()).unwrap();
         let mut stats = EpisodeStats::new(cycles);
         let stop = AtomicBool::new(false);
-        let opts = SessionOptions { cycles, realtime: false, stop: &stop };
+        let opts = SessionOptions {
+            cycles,
+            realtime: false,
+            stop: &stop,
+        };
         let report = run(&mut world, Some(&mut link), &mut csv, &mut stats, opts).unwrap();
         (report, csv.into_inner(), link.calls)
     }
@@ -212,20 +235,33 @@ mod tests {
         assert!(report.decisions >= 400, "{}", report.decisions);
         assert_eq!(report.agreement_violations, calls.div_ceil(2));
         let text = String::from_utf8(csv).unwrap();
-        assert!(text.lines().count() > 1, "some episode of always-tackling takers ends");
+        assert!(
+            text.lines().count() > 1,
+            "some episode of always-tackling takers ends"
+        );
         let (agreeing, _, _) = run_with(false, 2_000);
         assert_eq!(agreeing.agreement_violations, 0);
     }
 
     #[test]
     fn a_stop_request_ends_the_run_early() {
-        let config = WorldConfig { takers: 2, ..WorldConfig::default() };
+        let config = WorldConfig {
+            takers: 2,
+            ..WorldConfig::default()
+        };
         let mut world = World::new(&config, 3).unwrap();
-        let mut link = Scripted { calls: 0, disagree: false };
+        let mut link = Scripted {
+            calls: 0,
+            disagree: false,
+        };
         let mut csv = EpisodeWriter::new(Vec::new()).unwrap();
         let mut stats = EpisodeStats::new(100);
         let stop = AtomicBool::new(true);
-        let opts = SessionOptions { cycles: 100, realtime: false, stop: &stop };
+        let opts = SessionOptions {
+            cycles: 100,
+            realtime: false,
+            stop: &stop,
+        };
         let report = run(&mut world, Some(&mut link), &mut csv, &mut stats, opts).unwrap();
         assert!(report.interrupted);
         assert_eq!(report.cycles, 0);
@@ -237,7 +273,11 @@ mod tests {
         let mut csv = EpisodeWriter::new(Vec::new()).unwrap();
         let mut stats = EpisodeStats::new(10);
         let stop = AtomicBool::new(false);
-        let opts = SessionOptions { cycles: 10, realtime: false, stop: &stop };
+        let opts = SessionOptions {
+            cycles: 10,
+            realtime: false,
+            stop: &stop,
+        };
         assert!(matches!(
             run(&mut world, None, &mut csv, &mut stats, opts),
             Err(SessionError::NoLink)

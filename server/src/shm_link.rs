@@ -16,7 +16,11 @@ pub struct ShmLink<S: Service> {
 impl<S: Service> ShmLink<S> {
     /// `timeout` bounds each lock-step wait for the takers' actions.
     pub fn new(ports: ServerPorts<S>, timeout: Duration) -> ShmLink<S> {
-        ShmLink { ports, timeout, buffer: [ActionMsg::default(); MAX_TAKERS] }
+        ShmLink {
+            ports,
+            timeout,
+            buffer: [ActionMsg::default(); MAX_TAKERS],
+        }
     }
 
     pub fn ports(&self) -> &ServerPorts<S> {
@@ -31,7 +35,9 @@ impl<S: Service> TakerLink for ShmLink<S> {
         actions: &mut [Option<ActionMsg>],
         deadline: Option<Instant>,
     ) -> Result<(), LinkError> {
-        let Some(first) = observations.first() else { return Ok(()) };
+        let Some(first) = observations.first() else {
+            return Ok(());
+        };
         let cycle = first.header.cycle;
         for (i, obs) in observations.iter().enumerate() {
             self.ports.publish_observation(i, obs)?;

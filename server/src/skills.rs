@@ -7,7 +7,9 @@ use crate::commands::{Command, kick_rate_for};
 use crate::geom::{V2, ang_in_interval, dir, norm_angle, polar, rotate};
 use crate::params::Params;
 use crate::physics::{Ball, Player};
-use crate::prediction::{HORIZON, Predictions, UNREACHABLE, WHEN_TO_TURN_DEG, drift, final_position};
+use crate::prediction::{
+    HORIZON, Predictions, UNREACHABLE, WHEN_TO_TURN_DEG, drift, final_position,
+};
 use std::f64::consts::PI;
 
 /// `getAngleForTurn`: the moment that turns `ang` (degrees) at speed `speed`, clipped.
@@ -29,7 +31,11 @@ pub fn kick_speed_to_travel(p: &Params, dist: f64, end_speed: f64) -> (u32, f64)
     }
     let r = 1.0 / p.ball_decay;
     let temp = dist * (r - 1.0) / end_speed + 1.0;
-    let n = if temp <= 0.0 { 0.0 } else { (temp.ln() / r.ln()).round_ties_even().max(0.0) };
+    let n = if temp <= 0.0 {
+        0.0
+    } else {
+        (temp.ln() / r.ln()).round_ties_even().max(0.0)
+    };
     let n = n as u32;
     (n, end_speed * r.powi(n as i32))
 }
@@ -50,12 +56,16 @@ pub fn power_for_dash(p: &Params, rel: V2, body: f64, vel: V2, cycles: u32) -> f
 pub fn turn_body_to_point(p: &Params, me: &Player, target: V2, cycles: u32) -> Command {
     let from = drift(p, me.pos, me.vel, cycles);
     let ang = norm_angle(dir(target - from) - me.body);
-    Command::Turn { moment: angle_for_turn(p, ang.to_degrees(), me.vel.norm()) }
+    Command::Turn {
+        moment: angle_for_turn(p, ang.to_degrees(), me.vel.norm()),
+    }
 }
 
 /// `dashToPoint`.
 pub fn dash_to_point(p: &Params, me: &Player, target: V2, cycles: u32) -> Command {
-    Command::Dash { power: power_for_dash(p, target - me.pos, me.body, me.vel, cycles) }
+    Command::Dash {
+        power: power_for_dash(p, target - me.pos, me.body, me.vel, cycles),
+    }
 }
 
 /// `directTowards`: turn (if two turns suffice) or brake first.
@@ -68,17 +78,31 @@ fn direct_towards(p: &Params, me: &Player, target: V2, when_to_turn: f64) -> Com
         turns += 1;
         let speed = vel.norm();
         body = norm_angle(
-            body + crate::commands::turn_effect(p, angle_for_turn(p, ang.to_degrees(), speed), speed),
+            body + crate::commands::turn_effect(
+                p,
+                angle_for_turn(p, ang.to_degrees(), speed),
+                speed,
+            ),
         );
         vel *= p.player_decay;
         ang = norm_angle(to - body);
     }
-    if turns <= 2 { turn_body_to_point(p, me, target, 2) } else { dash_to_point(p, me, me.pos, 1) }
+    if turns <= 2 {
+        turn_body_to_point(p, me, target, 2)
+    } else {
+        dash_to_point(p, me, me.pos, 1)
+    }
 }
 
 /// `moveToPos(target, angWhenToTurn, distBack)`: dash when roughly headed for the target
 /// (or backwards when it is close behind), otherwise turn towards it.
-pub fn move_to_pos(p: &Params, me: &Player, target: V2, when_to_turn_deg: f64, dist_back: f64) -> Command {
+pub fn move_to_pos(
+    p: &Params,
+    me: &Player,
+    target: V2,
+    when_to_turn_deg: f64,
+    dist_back: f64,
+) -> Command {
     let when = when_to_turn_deg.to_radians();
     let ang_to = norm_angle(dir(target - final_position(p, me)) - me.body);
     let ang_back = norm_angle(ang_to + PI);
@@ -108,9 +132,13 @@ pub fn move_command(p: &Params, me: &Player, target: V2, cycles: u32, dist_back:
     let off_line = lateral > ratio * p.kickable_area();
     let behind = rel.norm() > dist_back && ang_to.abs() > 0.5 * PI;
     if (off_line || behind) && ang_to.abs() > WHEN_TO_TURN_DEG.to_radians() {
-        Command::Turn { moment: angle_for_turn(p, ang_to.to_degrees(), me.vel.norm()) }
+        Command::Turn {
+            moment: angle_for_turn(p, ang_to.to_degrees(), me.vel.norm()),
+        }
     } else {
-        Command::Dash { power: power_for_dash(p, target - me.pos, me.body, me.vel, cycles) }
+        Command::Dash {
+            power: power_for_dash(p, target - me.pos, me.body, me.vel, cycles),
+        }
     }
 }
 
@@ -119,7 +147,13 @@ pub fn move_command(p: &Params, me: &Player, target: V2, cycles: u32, dist_back:
 /// cycles past the fastest opponent's interception (`opponent_cycles`); if I cannot get there
 /// first I go to where the ball will be when that opponent reaches it (with nobody reaching
 /// it, the final predicted position).
-pub fn intercept(p: &Params, me: &Player, pred: &Predictions, my_cycles: u32, opponent_cycles: u32) -> Command {
+pub fn intercept(
+    p: &Params,
+    me: &Player,
+    pred: &Predictions,
+    my_cycles: u32,
+    opponent_cycles: u32,
+) -> Command {
     let limit = opponent_cycles.saturating_add(2);
     let cycles = if my_cycles != UNREACHABLE && my_cycles <= limit {
         my_cycles
@@ -142,13 +176,19 @@ pub fn accelerate_ball_to_velocity(p: &Params, me: &Player, ball: &Ball, vel_des
     if acc.norm() < p.ball_accel_max {
         let power = acc.norm() / rate;
         if power <= p.max_power {
-            return Command::Kick { power, dir: norm_angle(dir(acc) - me.body).to_degrees() };
+            return Command::Kick {
+                power,
+                dir: norm_angle(dir(acc) - me.body).to_degrees(),
+            };
         }
     }
     let speed = rate * p.max_power;
     let across = rotate(ball.vel, -dir(vel_des)).y;
     let ang = dir(vel_des) - (across / speed).clamp(-1.0, 1.0).asin();
-    Command::Kick { power: p.max_power, dir: norm_angle(ang - me.body).to_degrees() }
+    Command::Kick {
+        power: p.max_power,
+        dir: norm_angle(ang - me.body).to_degrees(),
+    }
 }
 
 /// `freezeBall`: stop the ball dead, or pull it back inside the kickable area.
@@ -162,7 +202,10 @@ pub fn freeze_ball(p: &Params, me: &Player, ball: &Ball) -> Command {
         vel *= p.ball_speed_max / vel.norm();
     }
     if (ball.pos + vel - me_next).norm() < 0.8 * p.kickable_area() {
-        return Command::Kick { power, dir: ang.to_degrees() };
+        return Command::Kick {
+            power,
+            dir: ang.to_degrees(),
+        };
     }
     let rel = ball.pos - me_next;
     let to = me_next + polar((0.7 * p.kickable_area()).min(rel.norm() - 0.1), dir(rel));
@@ -171,7 +214,13 @@ pub fn freeze_ball(p: &Params, me: &Player, ball: &Ball) -> Command {
 
 /// `kickBallCloseToBody(ang, ratio)`: put the ball at `ang` (radians, relative to the body)
 /// at distance `player_size + ball_size + ratio·kickable_margin` from where I will be.
-pub fn kick_ball_close_to_body(p: &Params, me: &Player, ball: &Ball, ang: f64, ratio: f64) -> Command {
+pub fn kick_ball_close_to_body(
+    p: &Params,
+    me: &Player,
+    ball: &Ball,
+    ang: f64,
+    ratio: f64,
+) -> Command {
     let me_next = me.pos + me.vel;
     let dist = p.player_size + p.ball_size + p.kickable_margin * ratio;
     let want = me_next + polar(dist, me.body + ang);
@@ -183,13 +232,23 @@ pub fn kick_ball_close_to_body(p: &Params, me: &Player, ball: &Ball, ang: f64, r
         }
         power = p.max_power;
     }
-    Command::Kick { power, dir: norm_angle(dir(shoot) - me.body).to_degrees() }
+    Command::Kick {
+        power,
+        dir: norm_angle(dir(shoot) - me.body).to_degrees(),
+    }
 }
 
 /// `holdBall(ratio)`: keep the ball close, on the side away from the nearest opponent when
 /// one is within 5 m of the ball; when it already lies there and stays kickable, turn
 /// towards `face` instead (the framework turns to the opponent goal, a fixed far point).
-pub fn hold_ball(p: &Params, me: &Player, ball: &Ball, opponents: &[Player], ratio: f64, face: V2) -> Command {
+pub fn hold_ball(
+    p: &Params,
+    me: &Player,
+    ball: &Ball,
+    opponents: &[Player],
+    ratio: f64,
+    face: V2,
+) -> Command {
     let mut nearest: Option<(&Player, f64)> = None;
     for o in opponents {
         let d = (o.pos - ball.pos).norm();
@@ -205,7 +264,11 @@ pub fn hold_ball(p: &Params, me: &Player, ball: &Ball, opponents: &[Player], rat
         let side = -norm_angle(opp.body - a).signum();
         ang = norm_angle(a + side * 45f64.to_radians() - me.body);
     }
-    let spot = me.pos + polar(p.player_size + p.ball_size + p.kickable_margin * ratio, me.body + ang);
+    let spot = me.pos
+        + polar(
+            p.player_size + p.ball_size + p.kickable_margin * ratio,
+            me.body + ang,
+        );
     if (ball.pos - spot).norm() < 0.3 {
         let turn = turn_body_to_point(p, me, face, 1);
         if (me.pos + me.vel - (ball.pos + ball.vel)).norm() < 0.85 * p.kickable_area() {
@@ -217,7 +280,14 @@ pub fn hold_ball(p: &Params, me: &Player, ball: &Ball, opponents: &[Player], rat
 
 /// `kickTo(target, endSpeed)`: kick so the ball arrives at `target` with `end_speed`, or
 /// prepare the ball (freeze / reposition) when one kick cannot do it.
-pub fn kick_to(p: &Params, me: &Player, ball: &Ball, opponents: &[Player], target: V2, end_speed: f64) -> Command {
+pub fn kick_to(
+    p: &Params,
+    me: &Player,
+    ball: &Ball,
+    opponents: &[Player],
+    target: V2,
+    end_speed: f64,
+) -> Command {
     /// `player_when_to_kick`: fraction of the best kick rate worth kicking with.
     const WHEN_TO_KICK: f64 = 0.85;
     let traj = target - ball.pos;
@@ -228,10 +298,17 @@ pub fn kick_to(p: &Params, me: &Player, ball: &Ball, opponents: &[Player], targe
         // The kick would run the ball into me: shorten or lengthen the first step.
         let unit = vel_des / vel_des.norm().max(1e-12);
         let along = (me.pos - ball.pos).dot(&unit).max(0.0);
-        let d = if vel_des.norm() < along { along - contact } else { along + contact };
+        let d = if vel_des.norm() < along {
+            along - contact
+        } else {
+            along + contact
+        };
         vel_des = unit * d;
     }
-    let opp_dist = opponents.iter().map(|o| (o.pos - ball.pos).norm()).fold(f64::INFINITY, f64::min);
+    let opp_dist = opponents
+        .iter()
+        .map(|o| (o.pos - ball.pos).norm())
+        .fold(f64::INFINITY, f64::min);
     let rate = kick_rate_for(p, me, ball);
     if vel_des.norm() > p.ball_speed_max {
         let speed = rate * p.max_power;
@@ -266,7 +343,11 @@ pub fn mark(p: &Params, me: &Player, marked: V2, ball: V2) -> Command {
         let to_opp = dir(marked - me.pos);
         let to_ball = dir(ball - me.pos);
         let off = 80f64.to_radians();
-        let face = if ang_in_interval(to_ball, to_opp, norm_angle(to_opp + PI)) { to_opp + off } else { to_opp - off };
+        let face = if ang_in_interval(to_ball, to_opp, norm_angle(to_opp + PI)) {
+            to_opp + off
+        } else {
+            to_opp - off
+        };
         return turn_body_to_point(p, me, me.pos + polar(1.0, norm_angle(face)), 1);
     }
     move_to_pos(p, me, spot, 25.0, 3.0)
@@ -289,10 +370,16 @@ mod tests {
         let p = Params::v15().noiseless();
         let (n, v0) = kick_speed_to_travel(&p, 20.0, 1.2);
         assert_eq!(n, 12);
-        assert!((v0 - 1.2 / 0.94f64.powi(12)).abs() < 1e-12 && (v0 - 2.52).abs() < 0.005, "{v0}");
+        assert!(
+            (v0 - 1.2 / 0.94f64.powi(12)).abs() < 1e-12 && (v0 - 2.52).abs() < 0.005,
+            "{v0}"
+        );
 
         let me = Player::default();
-        let mut ball = Ball { pos: v2(0.5, 0.0), ..Ball::default() };
+        let mut ball = Ball {
+            pos: v2(0.5, 0.0),
+            ..Ball::default()
+        };
         let target = ball.pos + v2(0.0, 20.0);
         let cmd = kick_to(&p, &me, &ball, &[], target, 1.2);
         let mut me = me;
@@ -304,7 +391,11 @@ mod tests {
         for _ in 1..12 {
             move_ball(&mut ball, &p, &mut rng);
         }
-        assert!(ball.pos.y - 0.0 >= 20.0, "after 12 cycles at {:?}", ball.pos);
+        assert!(
+            ball.pos.y - 0.0 >= 20.0,
+            "after 12 cycles at {:?}",
+            ball.pos
+        );
     }
 
     #[test]
@@ -313,8 +404,13 @@ mod tests {
         let me = Player::default();
         let power = power_for_dash(&p, v2(0.3, 0.0), 0.0, V2::zeros(), 1);
         assert!((power - 50.0).abs() < 1e-9);
-        assert_eq!(power_for_dash(&p, v2(30.0, 0.0), 0.0, V2::zeros(), 1), 100.0);
-        assert!(matches!(dash_to_point(&p, &me, v2(-5.0, 0.0), 1), Command::Dash { power } if power == -100.0));
+        assert_eq!(
+            power_for_dash(&p, v2(30.0, 0.0), 0.0, V2::zeros(), 1),
+            100.0
+        );
+        assert!(
+            matches!(dash_to_point(&p, &me, v2(-5.0, 0.0), 1), Command::Dash { power } if power == -100.0)
+        );
     }
 
     #[test]
@@ -322,14 +418,27 @@ mod tests {
         let p = Params::v15().noiseless();
         let mut rng = Pcg64Mcg::seed_from_u64(0);
         let mut me = Player::default();
-        let mut ball = Ball { pos: v2(0.6, 0.6), vel: v2(0.3, 0.1), ..Ball::default() };
-        let opp = [Player { pos: v2(3.0, 0.0), body: PI, ..Player::default() }];
+        let mut ball = Ball {
+            pos: v2(0.6, 0.6),
+            vel: v2(0.3, 0.1),
+            ..Ball::default()
+        };
+        let opp = [Player {
+            pos: v2(3.0, 0.0),
+            body: PI,
+            ..Player::default()
+        }];
         for _ in 0..20 {
             let cmd = hold_ball(&p, &me, &ball, &opp, 0.7, v2(52.5, 0.0));
             apply(cmd, &mut me, &mut ball, &p, &mut rng);
             move_ball(&mut ball, &p, &mut rng);
             crate::physics::move_player(&mut me, &p, &mut rng);
-            assert!((ball.pos - me.pos).norm() < p.kickable_area(), "{:?} {:?}", ball.pos, me.pos);
+            assert!(
+                (ball.pos - me.pos).norm() < p.kickable_area(),
+                "{:?} {:?}",
+                ball.pos,
+                me.pos
+            );
         }
     }
 }

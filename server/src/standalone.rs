@@ -48,7 +48,10 @@ pub enum StandaloneError {
     #[error("hours = {0}: the run length must be a positive number of simulated hours")]
     Hours(f64),
     #[error("{path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
 }
 
 impl StandaloneError {
@@ -62,7 +65,10 @@ impl StandaloneError {
 }
 
 fn io_at(path: &Path) -> impl FnOnce(std::io::Error) -> StandaloneError + '_ {
-    move |source| StandaloneError::Io { path: path.to_path_buf(), source }
+    move |source| StandaloneError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
 }
 
 /// Runs `opts.hours` simulated hours and writes the run folder; returns the summary.

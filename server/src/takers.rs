@@ -49,7 +49,11 @@ pub fn most_open_keeper(v: &TakerView<'_>, with_ball: usize) -> usize {
     let from = v.keepers[with_ball].pos;
     let mut best = (with_ball, usize::MAX);
     for (k, keeper) in v.keepers.iter().enumerate() {
-        let n = v.takers.iter().filter(|t| in_cone(CONE_WIDTH, from, keeper.pos, t.pos)).count();
+        let n = v
+            .takers
+            .iter()
+            .filter(|t| in_cone(CONE_WIDTH, from, keeper.pos, t.pos))
+            .count();
         if n < best.1 {
             best = (k, n);
         }
@@ -73,13 +77,23 @@ pub fn keepaway(v: &TakerView<'_>, t: usize) -> Command {
     }
     // The closest player to the ball, if a teammate within kickable distance: just face it.
     let ka = p.kickable_area();
-    let closest_keeper = v.keepers.iter().map(|k| (k.pos - v.ball.pos).norm()).fold(f64::INFINITY, f64::min);
+    let closest_keeper = v
+        .keepers
+        .iter()
+        .map(|k| (k.pos - v.ball.pos).norm())
+        .fold(f64::INFINITY, f64::min);
     let other = v.pred.takers_by_ball[0];
     let other_dist = (v.takers[other].pos - v.ball.pos).norm();
     if other != t && other_dist < ka && other_dist <= closest_keeper {
         return skills::turn_body_to_point(p, me, v.pred.ball_at(1), 1);
     }
-    skills::intercept(p, me, v.pred, v.pred.taker_cycles[t], v.pred.fastest_keeper_cycles())
+    skills::intercept(
+        p,
+        me,
+        v.pred,
+        v.pred.taker_cycles[t],
+        v.pred.fastest_keeper_cycles(),
+    )
 }
 
 /// A learning taker executing its macro action this cycle, with the holdBall override.
@@ -95,7 +109,13 @@ pub fn learning(v: &TakerView<'_>, t: usize, action: Macro, use_tackle: bool) ->
             if use_tackle && tackle_fail_probability(p, me, v.ball.pos) < 1.0 {
                 Command::Tackle { arg: 0.0 }
             } else {
-                skills::intercept(p, me, v.pred, v.pred.taker_cycles[t], v.pred.fastest_keeper_cycles())
+                skills::intercept(
+                    p,
+                    me,
+                    v.pred,
+                    v.pred.taker_cycles[t],
+                    v.pred.fastest_keeper_cycles(),
+                )
             }
         }
         Macro::MarkKeeper(k) => skills::mark(p, me, v.keepers[k].pos, v.ball.pos),
@@ -108,23 +128,47 @@ mod tests {
     use crate::geom::v2;
 
     fn at(x: f64, y: f64) -> Player {
-        Player { pos: v2(x, y), ..Player::default() }
+        Player {
+            pos: v2(x, y),
+            ..Player::default()
+        }
     }
 
     #[test]
     fn the_third_taker_marks_and_the_two_closest_chase() {
         let p = Params::v15().noiseless();
-        let ball = Ball { pos: v2(0.8, 0.0), ..Ball::default() };
+        let ball = Ball {
+            pos: v2(0.8, 0.0),
+            ..Ball::default()
+        };
         let keepers = [at(0.0, 0.0), at(10.0, 0.0), at(0.0, 10.0), at(-10.0, 0.0)];
         // Takers 0 and 1 near the ball, taker 2 far; taker 0 blocks the lane to keeper 1.
         let takers = [at(5.0, 0.5), at(3.0, -3.0), at(-15.0, -15.0)];
         let mut pred = Predictions::default();
         pred.update(&p, 40.0, &ball, &keepers, &takers);
-        let v = TakerView { p: &p, ball: &ball, keepers: &keepers, takers: &takers, pred: &pred };
+        let v = TakerView {
+            p: &p,
+            ball: &ball,
+            keepers: &keepers,
+            takers: &takers,
+            pred: &pred,
+        };
         assert_eq!(pred.fastest_keeper, 0);
         // Keeper 0 holds the ball: its own "cone" is empty, and it is first in id order.
         assert_eq!(most_open_keeper(&v, 0), 0);
-        assert_eq!(keepaway(&v, 2), skills::mark(&p, &takers[2], keepers[0].pos, ball.pos));
-        assert_eq!(keepaway(&v, 1), skills::intercept(&p, &takers[1], &pred, pred.taker_cycles[1], pred.fastest_keeper_cycles()));
+        assert_eq!(
+            keepaway(&v, 2),
+            skills::mark(&p, &takers[2], keepers[0].pos, ball.pos)
+        );
+        assert_eq!(
+            keepaway(&v, 1),
+            skills::intercept(
+                &p,
+                &takers[1],
+                &pred,
+                pred.taker_cycles[1],
+                pred.fastest_keeper_cycles()
+            )
+        );
     }
 }

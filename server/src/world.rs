@@ -16,7 +16,8 @@ use crate::referee::{self, Referee};
 use crate::rng::Streams;
 use crate::takers::{self, Macro, TakerView};
 use aarl_protocol::{
-    DECISION_PERIOD, EndReason, Header, MAX_KEEPERS, MAX_TAKERS, Observation, SERVER_SENDER, TakerAction,
+    DECISION_PERIOD, EndReason, Header, MAX_KEEPERS, MAX_TAKERS, Observation, SERVER_SENDER,
+    TakerAction,
 };
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -73,20 +74,31 @@ impl World {
     /// A world at the reset of its first episode, all randomness derived from `seed`.
     pub fn new(config: &WorldConfig, seed: u64) -> Result<World, ConfigError> {
         let params = Params::for_profile(config.profile);
-        let params = if config.noiseless { params.noiseless() } else { params };
+        let params = if config.noiseless {
+            params.noiseless()
+        } else {
+            params
+        };
         World::with_params(config, params, seed)
     }
 
     /// Like [`World::new`] with explicit constants (the config's profile and noiseless flag
     /// are then ignored).
-    pub fn with_params(config: &WorldConfig, params: Params, seed: u64) -> Result<World, ConfigError> {
+    pub fn with_params(
+        config: &WorldConfig,
+        params: Params,
+        seed: u64,
+    ) -> Result<World, ConfigError> {
         config.validate()?;
         let mut world = World {
             config: config.clone(),
             params,
             ball: Ball::default(),
             keepers: [Player::default(); MAX_KEEPERS],
-            takers: [Player { body: PI, ..Player::default() }; MAX_TAKERS],
+            takers: [Player {
+                body: PI,
+                ..Player::default()
+            }; MAX_TAKERS],
             memory: [KeeperMemory::default(); MAX_KEEPERS],
             macros: [Macro::TackleBall; MAX_TAKERS],
             referee: Referee::default(),
@@ -161,19 +173,34 @@ impl World {
     /// Places the ball (at rest) and the players (at rest, bodies kept) where a test or a
     /// scenario tool wants them; the episode goes on.
     pub fn set_positions(&mut self, ball: V2, keepers: &[V2], takers: &[V2]) {
-        self.ball = Ball { pos: ball, ..Ball::default() };
+        self.ball = Ball {
+            pos: ball,
+            ..Ball::default()
+        };
         for (pl, &pos) in self.keepers.iter_mut().zip(keepers) {
-            *pl = Player { pos, body: pl.body, ..Player::default() };
+            *pl = Player {
+                pos,
+                body: pl.body,
+                ..Player::default()
+            };
         }
         for (pl, &pos) in self.takers.iter_mut().zip(takers) {
-            *pl = Player { pos, body: pl.body, ..Player::default() };
+            *pl = Player {
+                pos,
+                body: pl.body,
+                ..Player::default()
+            };
         }
     }
 
     /// Sets taker `taker`'s macro action, resolving the rank `p` of `MarkKeeper(p)` to the
     /// keeper that is `p`-th closest to the ball now; that keeper stays the target until the
     /// next call. Meant for decision cycles ([`World::decision_due`]) in `Learning` mode.
-    pub fn set_taker_action(&mut self, taker: usize, action: TakerAction) -> Result<(), ActionError> {
+    pub fn set_taker_action(
+        &mut self,
+        taker: usize,
+        action: TakerAction,
+    ) -> Result<(), ActionError> {
         let n = self.n();
         if taker >= n {
             return Err(ActionError::Taker { taker, takers: n });
@@ -186,7 +213,9 @@ impl World {
                 }
                 let mut order = [0usize; MAX_KEEPERS];
                 let (keepers, ball) = (&self.keepers, self.ball.pos);
-                sort_by_key(&mut order[..n + 1], |k| (keepers[k].pos - ball).norm_squared());
+                sort_by_key(&mut order[..n + 1], |k| {
+                    (keepers[k].pos - ball).norm_squared()
+                });
                 Macro::MarkKeeper(order[rank as usize - 1])
             }
         };
@@ -219,7 +248,11 @@ impl World {
         out.observer = taker as u32;
         out.takers = n as u32;
         out.decision_due = u8::from(self.decision_due());
-        out.end = if self.episode_cycle() == 0 { self.last_end } else { 0 };
+        out.end = if self.episode_cycle() == 0 {
+            self.last_end
+        } else {
+            0
+        };
         out._pad = [0; 6];
         out.episode_cycle = self.episode_cycle();
         let observer = match self.config.observation {
@@ -250,7 +283,19 @@ impl World {
     pub fn step(&mut self) -> Option<EpisodeRecord> {
         let n = self.n();
         let nk = n + 1;
-        let World { config, params, ball, keepers, takers, memory, macros, pred, commands, cycle, .. } = self;
+        let World {
+            config,
+            params,
+            ball,
+            keepers,
+            takers,
+            memory,
+            macros,
+            pred,
+            commands,
+            cycle,
+            ..
+        } = self;
         pred.update(params, config.field, ball, &keepers[..nk], &takers[..n]);
         let kv = KeeperView {
             p: params,
@@ -264,11 +309,19 @@ impl World {
         for k in 0..nk {
             commands[k] = keepers::decide(&kv, k, &mut memory[k]);
         }
-        let tv = TakerView { p: params, ball, keepers: &keepers[..nk], takers: &takers[..n], pred };
+        let tv = TakerView {
+            p: params,
+            ball,
+            keepers: &keepers[..nk],
+            takers: &takers[..n],
+            pred,
+        };
         for t in 0..n {
             commands[nk + t] = match config.taker_control {
                 TakerControl::Keepaway => takers::keepaway(&tv, t),
-                TakerControl::Learning => takers::learning(&tv, t, macros[t], config.tackle_ball_uses_tackle),
+                TakerControl::Learning => {
+                    takers::learning(&tv, t, macros[t], config.tackle_ball_uses_tackle)
+                }
             };
         }
         self.advance()
@@ -288,7 +341,15 @@ impl World {
         let n = self.n();
         let nk = n + 1;
         self.last_end = 0;
-        let World { params: p, ball, keepers, takers, streams, commands, .. } = self;
+        let World {
+            params: p,
+            ball,
+            keepers,
+            takers,
+            streams,
+            commands,
+            ..
+        } = self;
         let players = keepers[..nk].iter_mut().chain(takers[..n].iter_mut());
         for (pl, &cmd) in players.zip(commands.iter()) {
             if pl.freeze == 0 {
@@ -311,7 +372,10 @@ impl World {
             elapsed,
             self.config.episode_timeout,
         );
-        for pl in self.keepers[..nk].iter_mut().chain(self.takers[..n].iter_mut()) {
+        for pl in self.keepers[..nk]
+            .iter_mut()
+            .chain(self.takers[..n].iter_mut())
+        {
             pl.freeze = pl.freeze.saturating_sub(1);
         }
         self.cycle += 1;
@@ -340,7 +404,11 @@ impl World {
         radius[0] = self.params.ball_size;
         pos[0] = self.ball.pos;
         vel[0] = self.ball.vel;
-        for (i, pl) in self.keepers[..nk].iter().chain(&self.takers[..n]).enumerate() {
+        for (i, pl) in self.keepers[..nk]
+            .iter()
+            .chain(&self.takers[..n])
+            .enumerate()
+        {
             pos[i + 1] = pl.pos;
             vel[i + 1] = pl.vel;
         }
@@ -356,7 +424,11 @@ impl World {
         }
         self.ball.pos = pos[0];
         self.ball.vel = vel[0];
-        for (i, pl) in self.keepers[..nk].iter_mut().chain(self.takers[..n].iter_mut()).enumerate() {
+        for (i, pl) in self.keepers[..nk]
+            .iter_mut()
+            .chain(self.takers[..n].iter_mut())
+            .enumerate()
+        {
             pl.pos = pos[i + 1];
             pl.vel = vel[i + 1];
         }

@@ -5,33 +5,56 @@ use aarl_protocol::{DECISION_PERIOD, EndReason, Observation, TakerAction};
 use aarl_server::commands::Command;
 use aarl_server::geom::{V2, v2};
 use aarl_server::standalone::{self, StandaloneOptions};
-use aarl_server::{ActionError, ConfigError, ObservationMode, Profile, TakerControl, World, WorldConfig};
+use aarl_server::{
+    ActionError, ConfigError, ObservationMode, Profile, TakerControl, World, WorldConfig,
+};
 use proptest::prelude::*;
 
 fn keepaway(takers: usize) -> WorldConfig {
-    WorldConfig { takers, taker_control: TakerControl::Keepaway, ..WorldConfig::default() }
+    WorldConfig {
+        takers,
+        taker_control: TakerControl::Keepaway,
+        ..WorldConfig::default()
+    }
 }
 
 /// Spec §7.12: a taker parked within kickable distance of a stationary ball (no keeper near)
 /// ends the episode as `taken` on the 5th cycle of contact.
 #[test]
 fn a_taker_parked_on_a_stationary_ball_takes_it_on_cycle_5() {
-    let config = WorldConfig { takers: 1, noiseless: true, ..WorldConfig::default() };
+    let config = WorldConfig {
+        takers: 1,
+        noiseless: true,
+        ..WorldConfig::default()
+    };
     let mut world = World::new(&config, 0).unwrap();
-    world.set_positions(v2(0.0, 0.0), &[v2(10.0, 10.0), v2(-10.0, 10.0)], &[v2(0.6, 0.0)]);
+    world.set_positions(
+        v2(0.0, 0.0),
+        &[v2(10.0, 10.0), v2(-10.0, 10.0)],
+        &[v2(0.6, 0.0)],
+    );
     let start = world.cycle();
     for contact in 1..=4 {
         assert_eq!(world.step_with(&[]), None, "cycle {contact} of contact");
     }
-    let record = world.step_with(&[]).expect("the 5th cycle of contact ends the episode");
+    let record = world
+        .step_with(&[])
+        .expect("the 5th cycle of contact ends the episode");
     assert_eq!(record.reason, EndReason::Taken);
-    assert_eq!((record.start_cycle, record.end_cycle, record.duration_cycles), (start, start + 5, 5));
+    assert_eq!(
+        (record.start_cycle, record.end_cycle, record.duration_cycles),
+        (start, start + 5, 5)
+    );
     assert_eq!(world.episode(), 1);
     assert_eq!(world.episode_cycle(), 0);
     assert_eq!(world.just_ended(), Some(EndReason::Taken));
 }
 
-fn run(config: &WorldConfig, seed: u64, cycles: usize) -> (Vec<String>, Vec<aarl_server::EpisodeRecord>) {
+fn run(
+    config: &WorldConfig,
+    seed: u64,
+    cycles: usize,
+) -> (Vec<String>, Vec<aarl_server::EpisodeRecord>) {
     let mut world = World::new(config, seed).unwrap();
     let mut states = Vec::new();
     let mut episodes = Vec::new();
@@ -89,7 +112,15 @@ fn standalone_csv(seed: u64, dir: &std::path::Path) -> Vec<u8> {
     assert_eq!(summary.cycles, 9000);
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
-    for field in ["takers", "strategy", "transport", "seed", "simulated_hours", "cycles", "episodes"] {
+    for field in [
+        "takers",
+        "strategy",
+        "transport",
+        "seed",
+        "simulated_hours",
+        "cycles",
+        "episodes",
+    ] {
         assert!(json.get(field).is_some(), "summary.json lacks {field}");
     }
     assert_eq!(json["strategy"], "keepaway");
@@ -98,27 +129,49 @@ fn standalone_csv(seed: u64, dir: &std::path::Path) -> Vec<u8> {
 
 #[test]
 fn standalone_runs_with_the_same_seed_write_identical_episode_logs() {
-    let (d1, d2, d3) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let (d1, d2, d3) = (
+        tempfile::tempdir().unwrap(),
+        tempfile::tempdir().unwrap(),
+        tempfile::tempdir().unwrap(),
+    );
     let a = standalone_csv(3, d1.path());
     let b = standalone_csv(3, d2.path());
     let c = standalone_csv(4, d3.path());
     assert!(a.starts_with(b"episode,start_cycle,end_cycle,duration_cycles,end_reason\n"));
-    assert!(a.iter().filter(|&&b| b == b'\n').count() > 2, "several episodes in 0.25 h");
+    assert!(
+        a.iter().filter(|&&b| b == b'\n').count() > 2,
+        "several episodes in 0.25 h"
+    );
     assert_eq!(a, b);
     assert_ne!(a, c);
 }
 
 #[test]
 fn observations_carry_the_episode_clock_and_how_the_last_episode_ended() {
-    let config = WorldConfig { takers: 2, run_id: 0xabc, ..WorldConfig::default() };
+    let config = WorldConfig {
+        takers: 2,
+        run_id: 0xabc,
+        ..WorldConfig::default()
+    };
     let mut world = World::new(&config, 1).unwrap();
     let mut obs = Observation::default();
     world.observe(1, &mut obs);
-    assert_eq!((obs.header.run_id, obs.header.cycle, obs.observer, obs.takers), (0xabc, 0, 1, 2));
+    assert_eq!(
+        (
+            obs.header.run_id,
+            obs.header.cycle,
+            obs.observer,
+            obs.takers
+        ),
+        (0xabc, 0, 1, 2)
+    );
     assert!(obs.check(0xabc, 2).is_ok());
     assert_eq!((obs.decision_due, obs.end, obs.episode_cycle), (1, 0, 0));
     assert_eq!(obs.keepers().len(), 3);
-    assert_eq!(obs.keepers()[0].pos, [world.keepers()[0].pos.x, world.keepers()[0].pos.y]);
+    assert_eq!(
+        obs.keepers()[0].pos,
+        [world.keepers()[0].pos.x, world.keepers()[0].pos.y]
+    );
     for c in 1..=2 * DECISION_PERIOD {
         world.step();
         world.observe(0, &mut obs);
@@ -129,11 +182,20 @@ fn observations_carry_the_episode_clock_and_how_the_last_episode_ended() {
         assert_eq!(obs.episode_cycle, c);
     }
     // End an episode by parking a taker on the ball, then look at the first new cycle.
-    world.set_positions(v2(0.0, 0.0), &[v2(10.0, 10.0), v2(-10.0, 10.0), v2(10.0, -10.0)], &[v2(0.6, 0.0), v2(-15.0, 0.0)]);
-    let ended = (0..20).find_map(|_| world.step_with(&[])).expect("taken within 5 cycles");
+    world.set_positions(
+        v2(0.0, 0.0),
+        &[v2(10.0, 10.0), v2(-10.0, 10.0), v2(10.0, -10.0)],
+        &[v2(0.6, 0.0), v2(-15.0, 0.0)],
+    );
+    let ended = (0..20)
+        .find_map(|_| world.step_with(&[]))
+        .expect("taken within 5 cycles");
     world.observe(0, &mut obs);
     assert_eq!(obs.end, ended.reason.code());
-    assert_eq!((obs.episode_cycle, obs.decision_due, obs.header.episode), (0, 1, ended.episode + 1));
+    assert_eq!(
+        (obs.episode_cycle, obs.decision_due, obs.header.episode),
+        (0, 1, ended.episode + 1)
+    );
     world.step();
     world.observe(0, &mut obs);
     assert_eq!(obs.end, 0);
@@ -141,49 +203,144 @@ fn observations_carry_the_episode_clock_and_how_the_last_episode_ended() {
 
 #[test]
 fn quantised_observations_depend_on_the_observer_and_nothing_else() {
-    let config = WorldConfig { takers: 3, observation: ObservationMode::Quantized, ..WorldConfig::default() };
+    let config = WorldConfig {
+        takers: 3,
+        observation: ObservationMode::Quantized,
+        ..WorldConfig::default()
+    };
     let mut world = World::new(&config, 2).unwrap();
     for _ in 0..37 {
         world.step();
     }
-    let (mut a, mut b, mut a2) = (Observation::default(), Observation::default(), Observation::default());
+    let (mut a, mut b, mut a2) = (
+        Observation::default(),
+        Observation::default(),
+        Observation::default(),
+    );
     world.observe(0, &mut a);
     world.observe(1, &mut b);
     world.observe(0, &mut a2);
     assert_eq!(a.keepers, a2.keepers);
-    assert_ne!(a.keepers, b.keepers, "two takers see the keepers slightly differently");
+    assert_ne!(
+        a.keepers, b.keepers,
+        "two takers see the keepers slightly differently"
+    );
     let exact = world.keepers()[2].pos;
     let seen = V2::new(a.keepers[2].pos[0], a.keepers[2].pos[1]);
     let d = (exact - world.takers()[0].pos).norm();
-    assert!((seen - exact).norm() <= 0.06 * d + 0.1, "quantisation stays within about 5 %");
-    assert_eq!(a.takers_state[0].pos, [world.takers()[0].pos.x, world.takers()[0].pos.y], "the observer is exact");
+    assert!(
+        (seen - exact).norm() <= 0.06 * d + 0.1,
+        "quantisation stays within about 5 %"
+    );
+    assert_eq!(
+        a.takers_state[0].pos,
+        [world.takers()[0].pos.x, world.takers()[0].pos.y],
+        "the observer is exact"
+    );
 }
 
 #[test]
 fn mark_keeper_resolves_the_rank_at_the_decision_and_keeps_the_keeper() {
-    let mut world = World::new(&WorldConfig { takers: 2, ..WorldConfig::default() }, 0).unwrap();
-    world.set_positions(v2(0.0, 0.0), &[v2(9.0, 0.0), v2(3.0, 0.0), v2(6.0, 0.0)], &[v2(-5.0, 0.0), v2(-6.0, 0.0)]);
-    world.set_taker_action(0, TakerAction::MarkKeeper(2)).unwrap();
-    world.set_taker_action(1, TakerAction::MarkKeeper(3)).unwrap();
+    let mut world = World::new(
+        &WorldConfig {
+            takers: 2,
+            ..WorldConfig::default()
+        },
+        0,
+    )
+    .unwrap();
+    world.set_positions(
+        v2(0.0, 0.0),
+        &[v2(9.0, 0.0), v2(3.0, 0.0), v2(6.0, 0.0)],
+        &[v2(-5.0, 0.0), v2(-6.0, 0.0)],
+    );
+    world
+        .set_taker_action(0, TakerAction::MarkKeeper(2))
+        .unwrap();
+    world
+        .set_taker_action(1, TakerAction::MarkKeeper(3))
+        .unwrap();
     use aarl_server::takers::Macro;
-    assert_eq!(world.taker_macro(0), Some(Macro::MarkKeeper(2)), "K_2 is keeper 2 (6 m)");
-    assert_eq!(world.taker_macro(1), Some(Macro::MarkKeeper(0)), "K_3 is keeper 0 (9 m)");
-    world.set_positions(v2(9.0, 0.5), &[v2(9.0, 0.0), v2(3.0, 0.0), v2(6.0, 0.0)], &[v2(-5.0, 0.0), v2(-6.0, 0.0)]);
-    assert_eq!(world.taker_macro(0), Some(Macro::MarkKeeper(2)), "kept until the next decision");
-    assert_eq!(world.set_taker_action(0, TakerAction::MarkKeeper(1)), Err(ActionError::Rank { rank: 1, takers: 2 }));
-    assert_eq!(world.set_taker_action(0, TakerAction::MarkKeeper(4)), Err(ActionError::Rank { rank: 4, takers: 2 }));
-    assert_eq!(world.set_taker_action(2, TakerAction::TackleBall), Err(ActionError::Taker { taker: 2, takers: 2 }));
+    assert_eq!(
+        world.taker_macro(0),
+        Some(Macro::MarkKeeper(2)),
+        "K_2 is keeper 2 (6 m)"
+    );
+    assert_eq!(
+        world.taker_macro(1),
+        Some(Macro::MarkKeeper(0)),
+        "K_3 is keeper 0 (9 m)"
+    );
+    world.set_positions(
+        v2(9.0, 0.5),
+        &[v2(9.0, 0.0), v2(3.0, 0.0), v2(6.0, 0.0)],
+        &[v2(-5.0, 0.0), v2(-6.0, 0.0)],
+    );
+    assert_eq!(
+        world.taker_macro(0),
+        Some(Macro::MarkKeeper(2)),
+        "kept until the next decision"
+    );
+    assert_eq!(
+        world.set_taker_action(0, TakerAction::MarkKeeper(1)),
+        Err(ActionError::Rank { rank: 1, takers: 2 })
+    );
+    assert_eq!(
+        world.set_taker_action(0, TakerAction::MarkKeeper(4)),
+        Err(ActionError::Rank { rank: 4, takers: 2 })
+    );
+    assert_eq!(
+        world.set_taker_action(2, TakerAction::TackleBall),
+        Err(ActionError::Taker {
+            taker: 2,
+            takers: 2
+        })
+    );
 }
 
 #[test]
 fn bad_configurations_are_refused_with_the_field_named() {
     let bad = |c: WorldConfig| World::new(&c, 0).unwrap_err();
-    assert_eq!(bad(WorldConfig { takers: 0, ..WorldConfig::default() }), ConfigError::Takers(0));
-    assert_eq!(bad(WorldConfig { takers: 9, ..WorldConfig::default() }), ConfigError::Takers(9));
-    assert_eq!(bad(WorldConfig { field: f64::NAN, ..WorldConfig::default() }).to_string().split(':').next(), Some("field = NaN m"));
-    assert_eq!(bad(WorldConfig { hold_distance: -1.0, ..WorldConfig::default() }), ConfigError::HoldDistance(-1.0));
-    assert_eq!(bad(WorldConfig { episode_timeout: Some(0), ..WorldConfig::default() }), ConfigError::Timeout);
-    let toml_like: Result<WorldConfig, _> = serde_json::from_str(r#"{"takers": 3, "colour": "red"}"#);
+    assert_eq!(
+        bad(WorldConfig {
+            takers: 0,
+            ..WorldConfig::default()
+        }),
+        ConfigError::Takers(0)
+    );
+    assert_eq!(
+        bad(WorldConfig {
+            takers: 9,
+            ..WorldConfig::default()
+        }),
+        ConfigError::Takers(9)
+    );
+    assert_eq!(
+        bad(WorldConfig {
+            field: f64::NAN,
+            ..WorldConfig::default()
+        })
+        .to_string()
+        .split(':')
+        .next(),
+        Some("field = NaN m")
+    );
+    assert_eq!(
+        bad(WorldConfig {
+            hold_distance: -1.0,
+            ..WorldConfig::default()
+        }),
+        ConfigError::HoldDistance(-1.0)
+    );
+    assert_eq!(
+        bad(WorldConfig {
+            episode_timeout: Some(0),
+            ..WorldConfig::default()
+        }),
+        ConfigError::Timeout
+    );
+    let toml_like: Result<WorldConfig, _> =
+        serde_json::from_str(r#"{"takers": 3, "colour": "red"}"#);
     assert!(toml_like.is_err(), "unknown fields are rejected");
 }
 
@@ -191,14 +348,21 @@ fn bad_configurations_are_refused_with_the_field_named() {
 fn every_takeaway_size_runs_and_ends_episodes() {
     for n in 1..=aarl_protocol::MAX_TAKERS {
         for control in [TakerControl::Keepaway, TakerControl::Learning] {
-            let config = WorldConfig { takers: n, taker_control: control, episode_timeout: Some(600), ..WorldConfig::default() };
+            let config = WorldConfig {
+                takers: n,
+                taker_control: control,
+                episode_timeout: Some(600),
+                ..WorldConfig::default()
+            };
             let mut world = World::new(&config, n as u64).unwrap();
             let mut obs = Observation::default();
             let ended = (0..3000)
                 .filter_map(|_| {
                     if world.decision_due() {
                         for t in 0..n {
-                            let a = TakerAction::from_index((world.cycle() as usize + t) % TakerAction::count(n));
+                            let a = TakerAction::from_index(
+                                (world.cycle() as usize + t) % TakerAction::count(n),
+                            );
                             world.set_taker_action(t, a).unwrap();
                         }
                     }

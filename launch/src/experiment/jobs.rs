@@ -65,6 +65,8 @@ pub enum JobsError {
         "{dir} holds a finished run with other settings ({what}); give another --out or remove that folder"
     )]
     Conflict { dir: String, what: String },
+    #[error("{dir}: the run settings do not form a TOML file: {message}")]
+    Config { dir: String, message: String },
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> JobsError + '_ {
@@ -82,7 +84,10 @@ pub fn prepare(out: &Path, plan: &Plan) -> Result<(Vec<RunSpec>, Vec<Job>), Jobs
     for spec in plan.runs() {
         let series = &plan.series[spec.series];
         let dir = out.join(&spec.dir);
-        let config = toml::to_string(&series.config).expect("a TOML table always serialises");
+        let config = toml::to_string(&series.config).map_err(|e| JobsError::Config {
+            dir: spec.dir.display().to_string(),
+            message: e.to_string(),
+        })?;
         let config_path = dir.join(CONFIG_IN);
         if let Some(summary) = results::finished_summary(&dir) {
             let old_config = std::fs::read_to_string(&config_path).unwrap_or_default();
@@ -273,10 +278,25 @@ pub fn run_all(
         all_done.store(true, Ordering::SeqCst);
     });
     bar.set_position(done_cycles.load(Ordering::SeqCst));
-    bar.finish();
-    outcomes
+    bar.finish_and_clear();
+    let outcomes = outcomes
         .into_inner()
-        .unwrap_or_else(std::sync::PoisonError::into_inner)
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    let count = |f: fn(&Outcome) -> bool| outcomes.iter().filter(|o| f(o)).count();
+    eprintln!(
+        "{} of {total_runs} runs finished ({resumed} before, {} now, {} failed, {} not run); {:.1} simulated h in {:.1?}",
+        resumed + count(|o| matches!(o, Outcome::Finished { .. })),
+        count(|o| matches!(o, Outcome::Finished { .. })),
+        count(|o| matches!(o, Outcome::Failed { .. })),
+        count(|o| matches!(o, Outcome::Interrupted | Outcome::NotStarted)),
+        jobs.iter()
+            .zip(&outcomes)
+            .filter(|(_, o)| matches!(o, Outcome::Finished { .. }))
+            .map(|(j, _)| j.cycles as f64 / CYCLES_PER_HOUR)
+            .sum::<f64>(),
+        bar.elapsed()
+    );
+    outcomes
 }
 
 fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {

@@ -98,7 +98,7 @@ fn run_experiment(
         .map_err(|e| anyhow::anyhow!("{}: {e}", plan_path.display()))?;
     let (done, todo) = match jobs::prepare(out, plan) {
         Ok(split) => split,
-        Err(err @ jobs::JobsError::Conflict { .. }) => {
+        Err(err @ (jobs::JobsError::Conflict { .. } | jobs::JobsError::Config { .. })) => {
             eprintln!("aarl: {err}");
             return Ok(ExitCode::from(2));
         }

@@ -661,6 +661,15 @@ mod tests {
             assert!(p.series.iter().all(|s| s.takers == takers));
             assert_eq!(p.runs().len(), 90);
             assert_eq!(p.thresholds, [Threshold::Strategy("hand-coded".into())]);
+            assert_eq!((p.hours, p.fixed_hours, p.bin_hours), (20.0, 2.0, 0.5));
+            let small = Overrides {
+                runs: Some(2),
+                hours: Some(0.05),
+                transport: None,
+            };
+            let p = Plan::from_preset(preset, small).unwrap();
+            assert_eq!(p.runs().len(), 6);
+            assert!(p.series.iter().all(|s| s.hours == 0.05));
         }
     }
 
@@ -670,6 +679,20 @@ mod tests {
         let p = parse(text, "baselines.toml", "baselines", Overrides::default()).unwrap();
         assert_eq!(p.taker_counts(), [2, 3, 4]);
         assert_eq!(p.series.len(), 21);
+        let text = include_str!("../../assets/experiments/ablation-c.toml");
+        let p = parse(text, "ablation-c.toml", "ablation-c", Overrides::default()).unwrap();
+        let labels: Vec<_> = p.series.iter().map(Series::label).collect();
+        assert_eq!(
+            labels,
+            [
+                "aarl [c=0.5]",
+                "aarl [c=1.0]",
+                "aarl [c=2.0]",
+                "aarl [c=4.0]",
+                "sarsa"
+            ]
+        );
+        assert_eq!(p.series[2].config["c"].as_float(), Some(2.0));
     }
 
     #[test]

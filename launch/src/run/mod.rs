@@ -163,12 +163,10 @@ pub fn execute(config: &RunConfig, out: &Path, interrupted: &Arc<AtomicBool>) ->
         Transport::InProcess => run_in_process(config, out, interrupted)?,
         Transport::Shm => run_shm(config, &config_path, out, interrupted)?,
     };
-    let Ended::Finished { session, exchange, takers } = end else {
-        return Ok(match end {
-            Ended::Interrupted => RunEnd::Interrupted,
-            Ended::Failed(m) => RunEnd::Failed(m),
-            Ended::Finished { .. } => unreachable!(),
-        });
+    let Finished { session, exchange, takers } = match end {
+        Ended::Finished(f) => *f,
+        Ended::Interrupted => return Ok(RunEnd::Interrupted),
+        Ended::Failed(m) => return Ok(RunEnd::Failed(m)),
     };
     if session.interrupted {
         return Ok(RunEnd::Interrupted);
@@ -187,10 +185,23 @@ pub fn execute(config: &RunConfig, out: &Path, interrupted: &Arc<AtomicBool>) ->
     Ok(RunEnd::Done(Box::new(summary)))
 }
 
+/// What a finished run hands to the summary.
+struct Finished {
+    session: session::SessionReport,
+    exchange: ExchangeStats,
+    takers: Vec<TakerStats>,
+}
+
 enum Ended {
-    Finished { session: session::SessionReport, exchange: ExchangeStats, takers: Vec<TakerStats> },
+    Finished(Box<Finished>),
     Interrupted,
     Failed(String),
+}
+
+impl Ended {
+    fn finished(session: session::SessionReport, exchange: ExchangeStats, takers: Vec<TakerStats>) -> Ended {
+        Ended::Finished(Box::new(Finished { session, exchange, takers }))
+    }
 }
 
 fn run_in_process(config: &RunConfig, out: &Path, interrupted: &AtomicBool) -> anyhow::Result<Ended> {
@@ -216,9 +227,9 @@ fn run_in_process(config: &RunConfig, out: &Path, interrupted: &AtomicBool) -> a
             .iter()
             .map(|t| TakerStats { taker: t.me(), counters: t.counters(), exchange: ExchangeStats::default().to_record() })
             .collect();
-        return Ok(Ended::Finished { session: report, exchange: ExchangeStats::default(), takers });
+        return Ok(Ended::finished(report, ExchangeStats::default(), takers));
     };
-    Ok(Ended::Finished { session: report, exchange: ExchangeStats::default(), takers: Vec::new() })
+    Ok(Ended::finished(report, ExchangeStats::default(), Vec::new()))
 }
 
 /// Finds `aarl-server` / `aarl-taker` beside this executable, then on `PATH`.
@@ -321,5 +332,5 @@ fn run_shm(
             takers.push(stats);
         }
     }
-    Ok(Ended::Finished { session: server_stats.session, exchange, takers })
+    Ok(Ended::finished(server_stats.session, exchange, takers))
 }
