@@ -162,10 +162,19 @@ impl Traces {
         }) && self.ring[p] == w
     }
 
-    /// Starts a generation with trace 1 on `weights(j)` for `j < active` (replacing traces:
-    /// an older entry of the same weight is killed). Drops the oldest generation first if
-    /// every slot is taken.
-    fn push(&mut self, weight: impl Fn(usize) -> usize) {
+    /// One update: starts a generation with trace 1 on `weight(j)` for `j < active`
+    /// (replacing traces: an older entry of the same weight is killed), then
+    /// `w += step · e` for every live trace and `e ← decay · e`, dropping the generations
+    /// that fall below `threshold` (or reach 0). The new generation's `+= step` is done in
+    /// the same pass that records it; a weight listed twice in one state gets it once.
+    fn update(
+        &mut self,
+        weight: impl Fn(usize) -> usize,
+        weights: &mut [f64],
+        step: f64,
+        decay: f64,
+        threshold: f64,
+    ) {
         if self.live == self.lives() {
             self.live -= 1;
         }
@@ -178,19 +187,17 @@ impl Traces {
         for j in 0..self.active {
             let w = weight(j);
             let old = (self.pos[w] as usize).min(sink);
-            // Kill the previous entry if it is still this weight's (live or not: entries of
-            // dropped generations are never read); otherwise write into the sink.
-            let kill = if self.ring[old] == w as u32 { old } else { sink };
-            self.ring[kill] = trash;
+            // Kill the previous entry if it is still this weight's (entries of dropped
+            // generations are never read, so killing one there is harmless).
+            let previous = self.ring[old] == w as u32;
+            let twice = previous && (base..base + j).contains(&old);
+            self.ring[if previous { old } else { sink }] = trash;
             self.ring[base + j] = w as u32;
             self.pos[w] = (base + j) as u32;
+            weights[w] += if twice { 0.0 } else { step };
         }
-    }
-
-    /// `w += step · e` for every live trace, then `e ← decay · e`, dropping the generations
-    /// that fall below `threshold` (or reach 0).
-    fn apply(&mut self, weights: &mut [f64], step: f64, decay: f64, threshold: f64) {
-        for age in 0..self.live {
+        self.value[self.newest] *= decay;
+        for age in 1..self.live {
             let slot = self.slot(age);
             let delta = step * self.value[slot];
             for &w in &self.ring[slot * self.active..(slot + 1) * self.active] {
@@ -198,8 +205,7 @@ impl Traces {
             }
             self.value[slot] *= decay;
         }
-        let trash = self.trash() as usize;
-        weights[trash] = 0.0;
+        weights[trash as usize] = 0.0;
         while self.live > 0 {
             let e = self.value[self.slot(self.live - 1)];
             if e < threshold || e == 0.0 {
@@ -482,10 +488,10 @@ impl Learner {
             delta += ep.phi - ep.lp / self.config.gamma;
         }
         let tiles = &self.tiles;
-        self.traces.push(|j| tiles[j] as usize * m + a);
-        let step = self.config.alpha / self.tiles.len() as f64 * delta;
+        let step = self.config.alpha / tiles.len() as f64 * delta;
         let decay = self.config.gamma * self.config.lambda;
-        self.traces.apply(&mut self.weights, step, decay, self.config.trace_threshold);
+        let threshold = self.config.trace_threshold;
+        self.traces.update(|j| tiles[j] as usize * m + a, &mut self.weights, step, decay, threshold);
         self.episode.lp = ep.phi;
     }
 

@@ -207,9 +207,10 @@ mod tests {
         }
     }
 
+    // 3-Takeaway: three tackling takers end episodes within a few hundred cycles.
     fn run_with(disagree: bool, cycles: u64) -> (SessionReport, Vec<u8>, u64) {
         let config = WorldConfig {
-            takers: 2,
+            takers: 3,
             ..WorldConfig::default()
         };
         let mut world = World::new(&config, 3).unwrap();
