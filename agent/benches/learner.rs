@@ -1,6 +1,9 @@
 //! One learner decision in 3-Takeaway: the state vector from precomputed `Features`,
 //! Q(s', ·) for all 4 actions, ε-greedy and the SARSA(λ) update with look-back advice.
 //! Target ≤ 5 µs. Episodes end every 40 decisions so the trace list is at steady state.
+//! `random`: independent scenes (every decision on cold tiles, the worst case);
+//! `trajectory`: players move ≤ 5 m per decision, as in play. `_with_features` adds
+//! `Features::new` from the scene. bits18 shows the cost of a 4× larger table.
 
 use aarl_agent::features::Features;
 use aarl_agent::scene::Scene;
@@ -35,7 +38,7 @@ fn trajectory_scenes(count: usize) -> Vec<Scene> {
     let mut ball = 0;
     (0..count)
         .map(|i| {
-            if i % 40 == 0 {
+            if i.is_multiple_of(40) {
                 for p in &mut players {
                     *p = [rng.random_range(-20.0..20.0), rng.random_range(-20.0..20.0)];
                 }
@@ -45,7 +48,7 @@ fn trajectory_scenes(count: usize) -> Vec<Scene> {
                     *c = (*c + rng.random_range(-5.0..5.0)).clamp(-20.0, 20.0);
                 }
             }
-            if i % 8 == 0 {
+            if i.is_multiple_of(8) {
                 ball = rng.random_range(0..=N);
             }
             let (keepers, takers) = players.split_at(N + 1);
@@ -61,7 +64,10 @@ fn decision(c: &mut Criterion) {
         ("trajectory", 16, trajectory_scenes(4_000)),
     ] {
         let features: Vec<Features> = scenes.iter().map(Features::new).collect();
-        let config = LearnerConfig { table_bits: bits, ..LearnerConfig::default() };
+        let config = LearnerConfig {
+            table_bits: bits,
+            ..LearnerConfig::default()
+        };
         let mut learner = Learner::takeaway(&config, N, 1).unwrap();
         let mut shaping = ArgumentationShaping { c: 2.0 };
         let mut s = [0.0; state_vector::len(N)];
@@ -79,11 +85,16 @@ fn decision(c: &mut Criterion) {
             };
             state_vector::write(f, 0, &mut s).unwrap();
             let recommended = Some(TakerAction::from_index(i % (N + 1)));
-            let ctx = ShapingContext { scene: &scenes[k], features: f, me: 0, recommended };
+            let ctx = ShapingContext {
+                scene: &scenes[k],
+                features: f,
+                me: 0,
+                recommended,
+            };
             shaping.potentials(&ctx, &mut phi);
             if !learner.in_episode() {
                 learner.start_episode(&s, Some(&phi)).unwrap()
-            } else if i % 40 == 0 {
+            } else if i.is_multiple_of(40) {
                 learner.end_episode(10.0).unwrap();
                 0
             } else {
@@ -95,7 +106,9 @@ fn decision(c: &mut Criterion) {
         }
         let name = format!("decision_n3_{kind}_bits{bits}");
         c.bench_function(&name, |b| b.iter(|| black_box(run(false))));
-        c.bench_function(&format!("{name}_with_features"), |b| b.iter(|| black_box(run(true))));
+        c.bench_function(&format!("{name}_with_features"), |b| {
+            b.iter(|| black_box(run(true)))
+        });
     }
 }
 

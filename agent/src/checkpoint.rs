@@ -5,7 +5,7 @@
 //! every loaded invariant is checked, so a damaged file is an error, never a panic.
 
 use crate::learner_config::LearnerConfig;
-use crate::sarsa::{Episode, Learner};
+use crate::sarsa::{Episode, Learner, trace_lives};
 use crate::state_vector::VarKind;
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
@@ -23,7 +23,10 @@ fn bincode_config() -> impl bincode::config::Config {
 #[derive(Debug, thiserror::Error)]
 pub enum CheckpointError {
     #[error("{path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error("checkpoint write failed: {0}")]
     Write(#[from] std::io::Error),
     #[error("checkpoint encoding failed: {0}")]
@@ -90,7 +93,8 @@ pub fn save(learner: &Learner, mut w: impl Write) -> Result<(), CheckpointError>
 /// Reads a learner written by [`save`].
 pub fn load(mut r: impl Read) -> Result<Learner, CheckpointError> {
     let mut magic = [0u8; 8];
-    r.read_exact(&mut magic).map_err(|_| CheckpointError::Magic)?;
+    r.read_exact(&mut magic)
+        .map_err(|_| CheckpointError::Magic)?;
     if &magic != MAGIC {
         return Err(CheckpointError::Magic);
     }
@@ -113,14 +117,20 @@ pub fn load(mut r: impl Read) -> Result<Learner, CheckpointError> {
             l.tiles.len()
         )));
     }
+    if l.ring.len()
+        != trace_lives(&l.config)
+            .saturating_mul(active)
+            .saturating_add(1)
+    {
+        return Err(invalid("trace ring does not fit the configuration".into()));
+    }
     let mut learner = Learner::with_rng(&l.config, &l.kinds, l.n_actions, l.rng)
         .map_err(|e| invalid(e.to_string()))?;
     let slots = learner.coder.slots();
     if l.tiles.iter().any(|&s| s as usize >= slots) {
         return Err(invalid(format!("a tile outside the {slots}-slot table")));
     }
-    if l.episode.action >= l.n_actions || !l.episode.phi.is_finite() || !l.episode.lp.is_finite()
-    {
+    if l.episode.action >= l.n_actions || !l.episode.phi.is_finite() || !l.episode.lp.is_finite() {
         return Err(invalid(format!("episode state {:?}", l.episode)));
     }
     let t = &mut learner.traces;
@@ -128,7 +138,11 @@ pub fn load(mut r: impl Read) -> Result<Learner, CheckpointError> {
         return Err(invalid("trace ring does not fit the configuration".into()));
     }
     if l.newest >= t.value.len() || l.live > t.value.len() {
-        return Err(invalid(format!("trace generations {} of {}", l.live, t.value.len())));
+        return Err(invalid(format!(
+            "trace generations {} of {}",
+            l.live,
+            t.value.len()
+        )));
     }
     t.ring = l.ring;
     t.value = l.trace_values;
@@ -153,7 +167,10 @@ pub fn load(mut r: impl Read) -> Result<Learner, CheckpointError> {
 /// Saves to `path` atomically (a sibling temporary file, then a rename), so a crash mid-write
 /// leaves the previous checkpoint intact.
 pub fn save_file(learner: &Learner, path: &Path) -> Result<(), CheckpointError> {
-    let io = |source| CheckpointError::Io { path: path.to_path_buf(), source };
+    let io = |source| CheckpointError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");
     let tmp = PathBuf::from(tmp);
@@ -164,14 +181,19 @@ pub fn save_file(learner: &Learner, path: &Path) -> Result<(), CheckpointError> 
         Err(CheckpointError::Write(e)) => return Err(io(e)),
         Err(e) => return Err(e),
     }
-    w.into_inner().map_err(|e| io(e.into_error()))?.sync_all().map_err(io)?;
+    w.into_inner()
+        .map_err(|e| io(e.into_error()))?
+        .sync_all()
+        .map_err(io)?;
     std::fs::rename(&tmp, path).map_err(io)
 }
 
 /// Loads from `path`; errors name the file.
 pub fn load_file(path: &Path) -> Result<Learner, CheckpointError> {
-    let file = std::fs::File::open(path)
-        .map_err(|source| CheckpointError::Io { path: path.to_path_buf(), source })?;
+    let file = std::fs::File::open(path).map_err(|source| CheckpointError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
     load(std::io::BufReader::new(file)).map_err(|e| match e {
         CheckpointError::Invalid(what) => {
             CheckpointError::Invalid(format!("{}: {what}", path.display()))
@@ -199,7 +221,7 @@ mod tests {
             let phi = [(i % 3) as f64, 2.0, 0.0];
             if !l.in_episode() {
                 l.start_episode(&state(i), Some(&phi)).unwrap();
-            } else if i % 23 == 0 {
+            } else if i.is_multiple_of(23) {
                 l.end_episode(10.0).unwrap();
             } else {
                 l.step(-1.0, &state(i), Some(&phi)).unwrap();
@@ -209,7 +231,11 @@ mod tests {
 
     #[test]
     fn resume_equals_uninterrupted_bit_for_bit() {
-        let config = LearnerConfig { epsilon: 0.2, table_bits: 12, ..LearnerConfig::default() };
+        let config = LearnerConfig {
+            epsilon: 0.2,
+            table_bits: 12,
+            ..LearnerConfig::default()
+        };
         let mut straight = Learner::takeaway(&config, 2, 42).unwrap();
         drive(&mut straight, 0, 300);
 
@@ -231,12 +257,25 @@ mod tests {
 
     #[test]
     fn damaged_files_are_errors() {
-        let l = Learner::takeaway(&LearnerConfig { table_bits: 8, ..Default::default() }, 1, 0)
-            .unwrap();
+        let l = Learner::takeaway(
+            &LearnerConfig {
+                table_bits: 8,
+                ..Default::default()
+            },
+            1,
+            0,
+        )
+        .unwrap();
         let mut bytes = Vec::new();
         save(&l, &mut bytes).unwrap();
-        assert!(matches!(load(&b"NOTACKPT"[..]), Err(CheckpointError::Magic)));
-        assert!(matches!(load(&bytes[..bytes.len() / 2]), Err(CheckpointError::Decode(_))));
+        assert!(matches!(
+            load(&b"NOTACKPT"[..]),
+            Err(CheckpointError::Magic)
+        ));
+        assert!(matches!(
+            load(&bytes[..bytes.len() / 2]),
+            Err(CheckpointError::Decode(_))
+        ));
         // Corrupt bytes all through the header and the first weights: each load must come
         // back (as an error or a learner), never panic or allocate without bound.
         for i in 8..400 {
@@ -245,6 +284,11 @@ mod tests {
             let _ = load(&b[..]);
         }
         let missing = Path::new("/nonexistent/dir/x.ckpt");
-        assert!(load_file(missing).unwrap_err().to_string().contains("/nonexistent/dir/x.ckpt"));
+        assert!(
+            load_file(missing)
+                .unwrap_err()
+                .to_string()
+                .contains("/nonexistent/dir/x.ckpt")
+        );
     }
 }

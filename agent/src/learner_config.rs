@@ -68,7 +68,11 @@ impl LearnerConfig {
     /// every value its own tile at infinity).
     pub fn validate(&self) -> Result<(), ConfigError> {
         fn bad(key: &'static str, value: impl ToString, expected: &'static str) -> ConfigError {
-            ConfigError { key, value: value.to_string(), expected }
+            ConfigError {
+                key,
+                value: value.to_string(),
+                expected,
+            }
         }
         let unit = |x: f64| x.is_finite() && (0.0..=1.0).contains(&x);
         if !(self.alpha.is_finite() && self.alpha > 0.0) {
@@ -87,22 +91,38 @@ impl LearnerConfig {
             return Err(bad("tilings", self.tilings, "expected 1 to 1024"));
         }
         if !(self.distance_width.is_finite() && self.distance_width > 0.0) {
-            return Err(bad("distance_width", self.distance_width, "expected metres > 0"));
+            return Err(bad(
+                "distance_width",
+                self.distance_width,
+                "expected metres > 0",
+            ));
         }
         if !(self.angle_width.is_finite() && self.angle_width > 0.0) {
             return Err(bad("angle_width", self.angle_width, "expected degrees > 0"));
         }
         if !self.step_reward.is_finite() {
-            return Err(bad("step_reward", self.step_reward, "expected a finite number"));
+            return Err(bad(
+                "step_reward",
+                self.step_reward,
+                "expected a finite number",
+            ));
         }
         if !self.end_reward.is_finite() {
-            return Err(bad("end_reward", self.end_reward, "expected a finite number"));
+            return Err(bad(
+                "end_reward",
+                self.end_reward,
+                "expected a finite number",
+            ));
         }
         if !(1..=28).contains(&self.table_bits) {
             return Err(bad("table_bits", self.table_bits, "expected 1 to 28"));
         }
         if !unit(self.trace_threshold) {
-            return Err(bad("trace_threshold", self.trace_threshold, "expected 0 to 1"));
+            return Err(bad(
+                "trace_threshold",
+                self.trace_threshold,
+                "expected 0 to 1",
+            ));
         }
         Ok(())
     }
@@ -117,11 +137,17 @@ mod tests {
         let c: LearnerConfig = toml::from_str("alpha = 0.25").unwrap();
         assert_eq!(c.alpha, 0.25);
         assert_eq!(
-            LearnerConfig { alpha: 0.125, ..c.clone() },
+            LearnerConfig {
+                alpha: 0.125,
+                ..c.clone()
+            },
             LearnerConfig::default()
         );
         let d = LearnerConfig::default();
-        assert_eq!((d.gamma, d.lambda, d.epsilon, d.tilings), (1.0, 0.2, 0.01, 32));
+        assert_eq!(
+            (d.gamma, d.lambda, d.epsilon, d.tilings),
+            (1.0, 0.2, 0.01, 32)
+        );
         assert_eq!((d.distance_width, d.angle_width), (4.0, 10.0));
         assert_eq!((d.step_reward, d.end_reward), (-1.0, 10.0));
         d.validate().unwrap();
@@ -130,9 +156,20 @@ mod tests {
     #[test]
     fn unknown_keys_and_bad_values_are_refused_by_name() {
         assert!(toml::from_str::<LearnerConfig>("alhpa = 0.1").is_err());
-        let c = LearnerConfig { gamma: 0.0, ..LearnerConfig::default() };
+        let c = LearnerConfig {
+            gamma: 0.0,
+            ..LearnerConfig::default()
+        };
         assert_eq!(c.validate().unwrap_err().key, "gamma");
-        let c = LearnerConfig { table_bits: 40, ..LearnerConfig::default() };
-        assert!(c.validate().unwrap_err().to_string().starts_with("learner.table_bits = 40"));
+        let c = LearnerConfig {
+            table_bits: 40,
+            ..LearnerConfig::default()
+        };
+        assert!(
+            c.validate()
+                .unwrap_err()
+                .to_string()
+                .starts_with("learner.table_bits = 40")
+        );
     }
 }

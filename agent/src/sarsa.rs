@@ -19,11 +19,16 @@
 //! potentials (`None`) the shaping term is omitted, which is exactly plain SARSA(λ).
 //!
 //! Action selection uses Q alone: look-back advice, unlike look-ahead advice, needs no bias
-//! in the policy. Weights start at 0. Traces are a sparse list of (weight, trace) with a
-//! position index, and traces that decay below `trace_threshold` are dropped, so one update
-//! costs O(active tiles + live traces), never O(table). Weights are laid out slot-major
-//! (`slot · actions + action`): logically one table per action, but the Q values of all
-//! actions of a tile share a cache line.
+//! in the policy. Weights start at 0. Traces are sparse (generations of weight indices with
+//! one trace value each, plus a position index for replacing; see `Traces`), and traces
+//! that decay below `trace_threshold` are dropped, so one update costs O(active tiles ×
+//! trace life), never O(table); it matches a dense per-weight Algorithm 1 bit for bit (a
+//! test checks it). Weights are laid out slot-major (`slot · actions + action`): logically
+//! one table per action, but the Q values of all actions of a tile share a cache line. Q
+//! sums use four interleaved partial sums (fixed order, so deterministic).
+//!
+//! Also known and kept from Algorithm 1: the traces of the other actions in s_t are not
+//! cleared (the keepaway code clears them; the paper's Algorithm 1 does not).
 
 use crate::learner_config::{ConfigError, LearnerConfig};
 use crate::state_vector::{self, VarKind};
@@ -44,7 +49,10 @@ pub enum LearnerError {
     NoVariables,
     #[error("{got} actions; a learner supports 1 to {MAX_ACTIONS}")]
     Actions { got: usize },
-    #[error("{got} takers; N-Takeaway learners support 1 to {}", aarl_protocol::MAX_TAKERS)]
+    #[error(
+        "{got} takers; N-Takeaway learners support 1 to {}",
+        aarl_protocol::MAX_TAKERS
+    )]
     Takers { got: usize },
     #[error("state has {got} variables; this learner was built for {need}")]
     StateLength { got: usize, need: usize },
@@ -223,7 +231,14 @@ impl Traces {
     /// Live traces (excluding dead entries).
     fn len(&self) -> usize {
         let trash = self.trash();
-        (0..self.live).map(|age| self.generation(self.slot(age)).iter().filter(|&&w| w != trash).count()).sum()
+        (0..self.live)
+            .map(|age| {
+                self.generation(self.slot(age))
+                    .iter()
+                    .filter(|&&w| w != trash)
+                    .count()
+            })
+            .sum()
     }
 }
 
@@ -255,8 +270,6 @@ pub struct Learner {
     next_tiles: Vec<u32>,
     /// Scratch: Q(s_{t+1}, ·).
     q: [f64; MAX_ACTIONS],
-    /// Keeps `q_all`'s cache-warming reads alive; never used otherwise.
-    touched: u32,
 }
 
 /// Equal learners behave identically from here on: everything but the scratch buffers,
@@ -268,7 +281,11 @@ impl PartialEq for Learner {
             && self.n_actions == other.n_actions
             && self.coder == other.coder
             && self.weights.len() == other.weights.len()
-            && self.weights.iter().zip(&other.weights).all(|(a, b)| a.to_bits() == b.to_bits())
+            && self
+                .weights
+                .iter()
+                .zip(&other.weights)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
             && self.traces == other.traces
             && self.rng == other.rng
             && self.episode == other.episode
@@ -307,8 +324,9 @@ impl Learner {
         if n == 0 || n > aarl_protocol::MAX_TAKERS {
             return Err(LearnerError::Takers { got: n });
         }
-        let kinds: Vec<VarKind> =
-            (0..state_vector::len(n)).map(|i| state_vector::var_kind(n, i)).collect();
+        let kinds: Vec<VarKind> = (0..state_vector::len(n))
+            .map(|i| state_vector::var_kind(n, i))
+            .collect();
         Learner::new(config, &kinds, aarl_protocol::TakerAction::count(n), seed)
     }
 
@@ -343,11 +361,16 @@ impl Learner {
             // One more than the table: the trash weight of dead trace entries.
             weights: vec![0.0; weights + 1],
             rng,
-            episode: Episode { active: false, action: 0, advised: false, phi: 0.0, lp: 0.0 },
+            episode: Episode {
+                active: false,
+                action: 0,
+                advised: false,
+                phi: 0.0,
+                lp: 0.0,
+            },
             tiles: vec![0; active],
             next_tiles: vec![0; active],
             q: [0.0; MAX_ACTIONS],
-            touched: 0,
             coder,
         })
     }
@@ -389,7 +412,7 @@ impl Learner {
         self.check_potentials(potentials)?;
         self.traces.clear();
         self.coder.tiles(state, &mut self.tiles);
-        self.touched = q_all(&self.weights, &self.traces.pos, &self.tiles, self.n_actions, &mut self.q);
+        q_all(&self.weights, &self.tiles, self.n_actions, &mut self.q);
         let a = self.choose();
         self.episode = Episode {
             active: true,
@@ -416,8 +439,7 @@ impl Learner {
         self.check_state(state)?;
         self.check_potentials(potentials)?;
         self.coder.tiles(state, &mut self.next_tiles);
-        self.touched =
-            q_all(&self.weights, &self.traces.pos, &self.next_tiles, self.n_actions, &mut self.q);
+        q_all(&self.weights, &self.next_tiles, self.n_actions, &mut self.q);
         let next = self.choose();
         let target = reward + self.config.gamma * self.q[next];
         self.learn(target);
@@ -432,7 +454,9 @@ impl Learner {
     /// state, whose Q is 0. Uses Φ(s_t, a_t) as documented in the module.
     pub fn end_episode(&mut self, reward: f64) -> Result<(), LearnerError> {
         if !self.episode.active {
-            return Err(LearnerError::NoEpisode { call: "end_episode" });
+            return Err(LearnerError::NoEpisode {
+                call: "end_episode",
+            });
         }
         check_finite("reward", reward)?;
         self.learn(reward);
@@ -459,7 +483,10 @@ impl Learner {
     pub fn q_values(&self, state: &[f64], out: &mut [f64]) -> Result<(), LearnerError> {
         self.check_state(state)?;
         if out.len() != self.n_actions {
-            return Err(LearnerError::PotentialsLength { got: out.len(), need: self.n_actions });
+            return Err(LearnerError::PotentialsLength {
+                got: out.len(),
+                need: self.n_actions,
+            });
         }
         let m = self.n_actions;
         let mut lanes = [[0.0; MAX_ACTIONS]; LANES];
@@ -491,7 +518,13 @@ impl Learner {
         let step = self.config.alpha / tiles.len() as f64 * delta;
         let decay = self.config.gamma * self.config.lambda;
         let threshold = self.config.trace_threshold;
-        self.traces.update(|j| tiles[j] as usize * m + a, &mut self.weights, step, decay, threshold);
+        self.traces.update(
+            |j| tiles[j] as usize * m + a,
+            &mut self.weights,
+            step,
+            decay,
+            threshold,
+        );
         self.episode.lp = ep.phi;
     }
 
@@ -504,17 +537,31 @@ impl Learner {
         let q = &self.q[..m];
         let best = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let ties = q.iter().filter(|&&v| v == best).count();
-        let pick = if ties > 1 { self.rng.random_range(0..ties) } else { 0 };
+        let pick = if ties > 1 {
+            self.rng.random_range(0..ties)
+        } else {
+            0
+        };
         // `ties` is 0 only if every Q is NaN; fall back to action 0 rather than panic.
-        q.iter().enumerate().filter(|&(_, &v)| v == best).nth(pick).map_or(0, |(a, _)| a)
+        q.iter()
+            .enumerate()
+            .filter(|&(_, &v)| v == best)
+            .nth(pick)
+            .map_or(0, |(a, _)| a)
     }
 
     fn check_state(&self, state: &[f64]) -> Result<(), LearnerError> {
         if state.len() != self.kinds.len() {
-            return Err(LearnerError::StateLength { got: state.len(), need: self.kinds.len() });
+            return Err(LearnerError::StateLength {
+                got: state.len(),
+                need: self.kinds.len(),
+            });
         }
         match state.iter().find(|v| !v.is_finite()) {
-            Some(&v) => Err(LearnerError::NotFinite { what: "state variable", value: v }),
+            Some(&v) => Err(LearnerError::NotFinite {
+                what: "state variable",
+                value: v,
+            }),
             None => Ok(()),
         }
     }
@@ -522,17 +569,27 @@ impl Learner {
     fn check_potentials(&self, potentials: Option<&[f64]>) -> Result<(), LearnerError> {
         let Some(p) = potentials else { return Ok(()) };
         if p.len() != self.n_actions {
-            return Err(LearnerError::PotentialsLength { got: p.len(), need: self.n_actions });
+            return Err(LearnerError::PotentialsLength {
+                got: p.len(),
+                need: self.n_actions,
+            });
         }
         match p.iter().find(|v| !v.is_finite()) {
-            Some(&v) => Err(LearnerError::NotFinite { what: "potential", value: v }),
+            Some(&v) => Err(LearnerError::NotFinite {
+                what: "potential",
+                value: v,
+            }),
             None => Ok(()),
         }
     }
 }
 
 fn check_finite(what: &'static str, value: f64) -> Result<(), LearnerError> {
-    if value.is_finite() { Ok(()) } else { Err(LearnerError::NotFinite { what, value }) }
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(LearnerError::NotFinite { what, value })
+    }
 }
 
 /// Q sums run in `LANES` interleaved partial sums (tile `j` into lane `j % LANES`, combined
@@ -561,31 +618,16 @@ fn q_one(weights: &[f64], tiles: &[u32], m: usize, a: usize) -> f64 {
 }
 
 /// Q(s, ·) from the active tiles of s into `out[..m]`, specialised per action count so the
-/// inner loop is unrolled. Also reads each tile's trace-index line (`pos`), so those cache
-/// misses overlap with the weight loads here instead of stalling the next update's `push`;
-/// the xor of what it read is returned to keep the reads.
-fn q_all(
-    weights: &[f64],
-    pos: &[u32],
-    tiles: &[u32],
-    m: usize,
-    out: &mut [f64; MAX_ACTIONS],
-) -> u32 {
-    fn fixed<const M: usize>(
-        weights: &[f64],
-        pos: &[u32],
-        tiles: &[u32],
-        out: &mut [f64; MAX_ACTIONS],
-    ) -> u32 {
+/// inner loop is unrolled.
+fn q_all(weights: &[f64], tiles: &[u32], m: usize, out: &mut [f64; MAX_ACTIONS]) {
+    fn fixed<const M: usize>(weights: &[f64], tiles: &[u32], out: &mut [f64; MAX_ACTIONS]) {
         let mut lanes = [[0.0; M]; LANES];
-        let mut touched = 0;
-        let mut add = |lane: &mut [f64; M], s: u32| {
+        let add = |lane: &mut [f64; M], s: u32| {
             let base = s as usize * M;
             let row: &[f64; M] = weights[base..base + M].try_into().unwrap_or(&[0.0; M]);
             for (o, w) in lane.iter_mut().zip(row) {
                 *o += w;
             }
-            touched ^= pos.get(base).copied().unwrap_or(0);
         };
         let chunks = tiles.chunks_exact(LANES);
         let rest = chunks.remainder();
@@ -600,18 +642,17 @@ fn q_all(
         for (a, o) in out[..M].iter_mut().enumerate() {
             *o = combine([lanes[0][a], lanes[1][a], lanes[2][a], lanes[3][a]]);
         }
-        touched
     }
     match m {
-        1 => fixed::<1>(weights, pos, tiles, out),
-        2 => fixed::<2>(weights, pos, tiles, out),
-        3 => fixed::<3>(weights, pos, tiles, out),
-        4 => fixed::<4>(weights, pos, tiles, out),
-        5 => fixed::<5>(weights, pos, tiles, out),
-        6 => fixed::<6>(weights, pos, tiles, out),
-        7 => fixed::<7>(weights, pos, tiles, out),
-        8 => fixed::<8>(weights, pos, tiles, out),
-        _ => fixed::<9>(weights, pos, tiles, out),
+        1 => fixed::<1>(weights, tiles, out),
+        2 => fixed::<2>(weights, tiles, out),
+        3 => fixed::<3>(weights, tiles, out),
+        4 => fixed::<4>(weights, tiles, out),
+        5 => fixed::<5>(weights, tiles, out),
+        6 => fixed::<6>(weights, tiles, out),
+        7 => fixed::<7>(weights, tiles, out),
+        8 => fixed::<8>(weights, tiles, out),
+        _ => fixed::<9>(weights, tiles, out),
     }
 }
 
@@ -639,14 +680,21 @@ mod tests {
     /// A learner whose single variable has unit tiles, so the integers are tabular states
     /// (each state owns its 32 tiles); `bits` large enough that no two collide (checked).
     fn tabular(config: LearnerConfig, states: usize, actions: usize, seed: u64) -> Learner {
-        let config = LearnerConfig { distance_width: 1.0, table_bits: 20, ..config };
+        let config = LearnerConfig {
+            distance_width: 1.0,
+            table_bits: 20,
+            ..config
+        };
         let l = Learner::new(&config, &[VarKind::Distance], actions, seed).unwrap();
         let mut seen = std::collections::BTreeSet::new();
         let mut tiles = [0u32; 32];
         for s in 0..states {
             l.coder.tiles(&[s as f64], &mut tiles);
             for t in tiles {
-                assert!(seen.insert(t), "hash collision; the test needs tabular features");
+                assert!(
+                    seen.insert(t),
+                    "hash collision; the test needs tabular features"
+                );
             }
         }
         l
@@ -664,7 +712,12 @@ mod tests {
     fn chain_values_match_the_closed_form() {
         const K: usize = 6;
         for (gamma, lambda) in [(1.0, 0.2), (0.9, 0.2), (0.9, 0.0), (0.8, 0.9)] {
-            let config = LearnerConfig { gamma, lambda, epsilon: 0.0, ..LearnerConfig::default() };
+            let config = LearnerConfig {
+                gamma,
+                lambda,
+                epsilon: 0.0,
+                ..LearnerConfig::default()
+            };
             let mut l = tabular(config.clone(), K, 1, 7);
             for _ in 0..400 {
                 l.start_episode(&[0.0], None).unwrap();
@@ -675,10 +728,15 @@ mod tests {
             }
             for i in 0..K {
                 let moves = K - 1 - i;
-                let v = (0..moves).map(|k| config.step_reward * gamma.powi(k as i32)).sum::<f64>()
+                let v = (0..moves)
+                    .map(|k| config.step_reward * gamma.powi(k as i32))
+                    .sum::<f64>()
                     + gamma.powi(moves as i32) * config.end_reward;
                 let got = q(&l, i)[0];
-                assert!((got - v).abs() < 1e-6, "γ {gamma} λ {lambda} state {i}: {got} vs {v}");
+                assert!(
+                    (got - v).abs() < 1e-6,
+                    "γ {gamma} λ {lambda} state {i}: {got} vs {v}"
+                );
             }
         }
     }
@@ -693,7 +751,10 @@ mod tests {
     const INTERIOR: [(usize, usize); 4] = [(0, 1), (1, 1), (3, 0), (4, 1)];
 
     fn grid(potential: Option<f64>, seed: u64, episodes: usize) -> Learner {
-        let config = LearnerConfig { epsilon: 0.1, ..LearnerConfig::default() };
+        let config = LearnerConfig {
+            epsilon: 0.1,
+            ..LearnerConfig::default()
+        };
         let mut l = tabular(config, 9, 2, seed);
         let phi = potential.map(|c| [c, c]);
         let phi = phi.as_ref().map(|p| &p[..]);
@@ -702,7 +763,11 @@ mod tests {
             let mut a = l.start_episode(&[0.0], phi).unwrap();
             loop {
                 let right = if a == 0 { x < 2 } else { y == 2 };
-                if right { x += 1 } else { y += 1 }
+                if right {
+                    x += 1
+                } else {
+                    y += 1
+                }
                 let cell = x + 3 * y;
                 if cell == 8 {
                     break;
@@ -729,7 +794,11 @@ mod tests {
         for seed in [1, 2, 3] {
             let plain = grid(None, seed, 2000);
             for (cell, best) in INTERIOR {
-                assert_eq!(plain.greedy(&[cell as f64]).unwrap(), best, "plain, cell {cell}");
+                assert_eq!(
+                    plain.greedy(&[cell as f64]).unwrap(),
+                    best,
+                    "plain, cell {cell}"
+                );
             }
             for c in [2.0, -5.0, 40.0] {
                 let shaped = grid(Some(c), seed, 2000);
@@ -792,7 +861,13 @@ mod tests {
                 assert_eq!(l.traces.pos[w], p);
                 assert!(l.traces.is_live_at(w as u32, p as usize));
             }
-            for (w, &p) in l.traces.pos.iter().enumerate().filter(|&(_, &p)| p != ABSENT) {
+            for (w, &p) in l
+                .traces
+                .pos
+                .iter()
+                .enumerate()
+                .filter(|&(_, &p)| p != ABSENT)
+            {
                 if l.traces.is_live_at(w as u32, p as usize) {
                     assert_eq!(copy.pos[w], p, "weight {w}");
                 }
@@ -806,7 +881,13 @@ mod tests {
     #[test]
     fn generations_match_per_weight_replacing_traces() {
         // Reference: Algorithm 1 with a dense trace per weight (O(table) per update).
-        let config = LearnerConfig { lambda: 0.6, gamma: 0.9, epsilon: 0.3, table_bits: 6, ..LearnerConfig::default() };
+        let config = LearnerConfig {
+            lambda: 0.6,
+            gamma: 0.9,
+            epsilon: 0.3,
+            table_bits: 6,
+            ..LearnerConfig::default()
+        };
         let mut l = Learner::new(&config, &[VarKind::Distance, VarKind::Angle], 3, 8).unwrap();
         let n = l.weights().len();
         let mut dense_w = vec![0.0; n];
@@ -820,7 +901,8 @@ mod tests {
             let q_sa: f64 = tiles.iter().map(|&t| dense_w[t as usize * 3 + a]).sum();
             let next = l.step(-1.0, &s, None).unwrap();
             let mut q_next = 0.0;
-            l.coder.visit(&s, |t| q_next += dense_w[t as usize * 3 + next]);
+            l.coder
+                .visit(&s, |t| q_next += dense_w[t as usize * 3 + next]);
             let delta = -1.0 + 0.9 * q_next - q_sa;
             for &t in &tiles {
                 dense_e[t as usize * 3 + a] = 1.0;
@@ -844,7 +926,10 @@ mod tests {
     #[test]
     fn misuse_is_an_error_not_a_panic() {
         let mut l = Learner::takeaway(&LearnerConfig::default(), 2, 0).unwrap();
-        assert!(matches!(l.step(-1.0, &[0.0; 11], None), Err(LearnerError::NoEpisode { .. })));
+        assert!(matches!(
+            l.step(-1.0, &[0.0; 11], None),
+            Err(LearnerError::NoEpisode { .. })
+        ));
         assert!(matches!(
             l.start_episode(&[0.0; 10], None),
             Err(LearnerError::StateLength { got: 10, need: 11 })

@@ -85,7 +85,10 @@ pub fn destination(scene: &Scene, f: &Features, action: usize) -> Point {
         return scene.ball;
     }
     let s = MARK_DISTANCE / d;
-    [keeper[0] + s * (scene.ball[0] - keeper[0]), keeper[1] + s * (scene.ball[1] - keeper[1])]
+    [
+        keeper[0] + s * (scene.ball[0] - keeper[0]),
+        keeper[1] + s * (scene.ball[1] - keeper[1]),
+    ]
 }
 
 /// The keepaway framework's marking distance (spec §2.4).
@@ -103,7 +106,10 @@ pub struct SeparationShaping {
 
 impl Default for SeparationShaping {
     fn default() -> Self {
-        SeparationShaping { weight: 2.0, cap: 10.0 }
+        SeparationShaping {
+            weight: 2.0,
+            cap: 10.0,
+        }
     }
 }
 
@@ -151,7 +157,11 @@ pub struct RoleShaping {
 
 impl Default for RoleShaping {
     fn default() -> Self {
-        RoleShaping { weight: 2.0, scale: 40.0, assignment: RoleAssignment::Nearest }
+        RoleShaping {
+            weight: 2.0,
+            scale: 40.0,
+            assignment: RoleAssignment::Nearest,
+        }
     }
 }
 
@@ -201,7 +211,11 @@ pub struct CombinedShaping {
 
 impl CombinedShaping {
     pub fn new(separation: SeparationShaping, role: RoleShaping) -> CombinedShaping {
-        CombinedShaping { separation, role, scratch: [0.0; MAX_TAKERS + 1] }
+        CombinedShaping {
+            separation,
+            role,
+            scratch: [0.0; MAX_TAKERS + 1],
+        }
     }
 }
 
@@ -231,14 +245,23 @@ mod tests {
     fn scene() -> Scene {
         // K_1 = keeper 0 on the ball at the origin; K_2 = keeper 1 at (10, 0); K_3 = keeper 2
         // at (0, 20). Taker 0 at (2, 0) (nearest K_1), taker 1 at (8, 1).
-        Scene::new([0.0, 0.0], &[[0.0, 0.0], [10.0, 0.0], [0.0, 20.0]], &[[2.0, 0.0], [8.0, 1.0]])
-            .unwrap()
+        Scene::new(
+            [0.0, 0.0],
+            &[[0.0, 0.0], [10.0, 0.0], [0.0, 20.0]],
+            &[[2.0, 0.0], [8.0, 1.0]],
+        )
+        .unwrap()
     }
 
     fn phi(s: &mut dyn Shaping, me: usize, recommended: Option<TakerAction>) -> [f64; 3] {
         let scene = scene();
         let features = Features::new(&scene);
-        let ctx = ShapingContext { scene: &scene, features: &features, me, recommended };
+        let ctx = ShapingContext {
+            scene: &scene,
+            features: &features,
+            me,
+            recommended,
+        };
         let mut out = [f64::NAN; 3];
         s.potentials(&ctx, &mut out);
         out
@@ -248,11 +271,20 @@ mod tests {
     fn argumentation_is_eq_1() {
         let mut s = ArgumentationShaping { c: 2.0 };
         assert_eq!(phi(&mut s, 0, None), [0.0; 3]);
-        assert_eq!(phi(&mut s, 0, Some(TakerAction::MarkKeeper(3))), [0.0, 0.0, 2.0]);
-        assert_eq!(phi(&mut s, 1, Some(TakerAction::TackleBall)), [2.0, 0.0, 0.0]);
+        assert_eq!(
+            phi(&mut s, 0, Some(TakerAction::MarkKeeper(3))),
+            [0.0, 0.0, 2.0]
+        );
+        assert_eq!(
+            phi(&mut s, 1, Some(TakerAction::TackleBall)),
+            [2.0, 0.0, 0.0]
+        );
         // A recommendation outside this game's actions is ignored, not a panic.
         assert_eq!(phi(&mut s, 1, Some(TakerAction::MarkKeeper(7))), [0.0; 3]);
-        assert_eq!(phi(&mut NoShaping, 0, Some(TakerAction::TackleBall)), [0.0; 3]);
+        assert_eq!(
+            phi(&mut NoShaping, 0, Some(TakerAction::TackleBall)),
+            [0.0; 3]
+        );
     }
 
     #[test]
@@ -293,7 +325,10 @@ mod tests {
         assert_eq!(p[0], 0.0);
         assert!((p[1] - 2.0 * (1.0 - 5f64.sqrt() / 40.0)).abs() < 1e-12);
         assert_eq!(p[2], 0.0);
-        let mut fixed = RoleShaping { assignment: RoleAssignment::Fixed, ..s };
+        let mut fixed = RoleShaping {
+            assignment: RoleAssignment::Fixed,
+            ..s
+        };
         assert_eq!(phi(&mut fixed, 1, None)[0], 0.0);
         let mut c = CombinedShaping::new(SeparationShaping::default(), s);
         let sum: Vec<f64> = phi(&mut SeparationShaping::default(), 1, None)

@@ -39,7 +39,11 @@ pub const fn len(n: usize) -> usize {
 /// end read as distances; callers iterate `0..len(n)`.
 pub fn var_kind(n: usize, index: usize) -> VarKind {
     let angles = (2 * n..3 * n).contains(&index) || (5 * n - 1..6 * n - 1).contains(&index);
-    if angles { VarKind::Angle } else { VarKind::Distance }
+    if angles {
+        VarKind::Angle
+    } else {
+        VarKind::Distance
+    }
 }
 
 /// A state vector request that does not fit the scene.
@@ -78,7 +82,11 @@ pub fn write(f: &Features, me: usize, out: &mut [f64]) -> Result<(), StateVector
         return Err(StateVectorError::NoSuchTaker { me, n });
     }
     if out.len() != len(n) {
-        return Err(StateVectorError::Length { got: out.len(), need: len(n), n });
+        return Err(StateVectorError::Length {
+            got: out.len(),
+            need: len(n),
+            n,
+        });
     }
     let (mates, m) = teammates_by_distance(f, me);
     let mut i = 0;
@@ -131,22 +139,32 @@ mod tests {
         write(&f, 0, &mut s).unwrap();
         let r2 = 2f64.sqrt();
         let expected = [
-            10.0, 10.0 * r2, 10.0, // dist(K_p, me)
-            10.0,       // dist(T_1, me)
-            90.0, 0.0,  // ang(K_2, me), ang(K_3, me) at K_1
-            10.0, 20.0, // dist(K_p, K_1)
-            10.0 * r2,  // dist(T_1, K_1)
-            45.0, 0.0,  // min over takers: K_2 (taker 1 at 45°), K_3 (taker 0 at 0°)
+            10.0,
+            10.0 * r2,
+            10.0, // dist(K_p, me)
+            10.0, // dist(T_1, me)
+            90.0,
+            0.0, // ang(K_2, me), ang(K_3, me) at K_1
+            10.0,
+            20.0,      // dist(K_p, K_1)
+            10.0 * r2, // dist(T_1, K_1)
+            45.0,
+            0.0, // min over takers: K_2 (taker 1 at 45°), K_3 (taker 0 at 0°)
         ];
         assert!(close(&s, &expected), "{s:?}");
         write(&f, 1, &mut s).unwrap();
         let expected = [
-            10.0 * r2, 10.0, 10.0 * r2, // dist(K_p, me)
+            10.0 * r2,
+            10.0,
+            10.0 * r2, // dist(K_p, me)
             10.0,      // dist(T_0, me)
-            45.0, 45.0, // my angles to K_2, K_3 at K_1
-            10.0, 20.0, // dist(K_p, K_1)
-            10.0,      // dist(T_0, K_1)
-            45.0, 0.0,
+            45.0,
+            45.0, // my angles to K_2, K_3 at K_1
+            10.0,
+            20.0, // dist(K_p, K_1)
+            10.0, // dist(T_0, K_1)
+            45.0,
+            0.0,
         ];
         assert!(close(&s, &expected), "{s:?}");
     }
@@ -172,7 +190,9 @@ mod tests {
     fn length_and_kinds_for_every_n() {
         for n in 1..=MAX_TAKERS {
             assert_eq!(len(n), 6 * n - 1);
-            let angles = (0..len(n)).filter(|&i| var_kind(n, i) == VarKind::Angle).count();
+            let angles = (0..len(n))
+                .filter(|&i| var_kind(n, i) == VarKind::Angle)
+                .count();
             assert_eq!(angles, 2 * n);
             let keepers: Vec<_> = (0..=n).map(|k| [k as f64 * 3.0, 1.0]).collect();
             let takers: Vec<_> = (0..n).map(|t| [t as f64, -2.0 * t as f64]).collect();

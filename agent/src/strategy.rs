@@ -1,10 +1,7 @@
 //! The taker strategies of `--strategy` (interface.md): which ones learn, which need the
 //! argument exchange, and which potential function a learning one uses.
 
-use crate::shaping::{
-    ArgumentationShaping, CombinedShaping, NoShaping, Shaping,
-    ShapingConfig,
-};
+use crate::shaping::{ArgumentationShaping, CombinedShaping, NoShaping, Shaping, ShapingConfig};
 use serde::{Deserialize, Serialize};
 
 /// A taker strategy; names are the contract's (`aarl`, `sarsa`, `hand-coded`, `keepaway`,
@@ -111,7 +108,10 @@ mod tests {
     fn names_agree_across_clap_serde_and_from_str() {
         for s in Strategy::ALL {
             assert_eq!(s.to_possible_value().unwrap().get_name(), s.name());
-            assert_eq!(serde_json::to_string(&s).unwrap(), format!("\"{}\"", s.name()));
+            assert_eq!(
+                serde_json::to_string(&s).unwrap(),
+                format!("\"{}\"", s.name())
+            );
             assert_eq!(s.name().parse::<Strategy>().unwrap(), s);
         }
         assert_eq!(Strategy::value_variants().len(), Strategy::ALL.len());
@@ -122,12 +122,21 @@ mod tests {
     #[test]
     fn kinds() {
         use Strategy::*;
-        let learning: Vec<_> = Strategy::ALL.into_iter().filter(|s| s.is_learning()).collect();
+        let learning: Vec<_> = Strategy::ALL
+            .into_iter()
+            .filter(|s| s.is_learning())
+            .collect();
         assert_eq!(learning, [Aarl, Sarsa, Separation, Role, Combined]);
-        let args: Vec<_> = Strategy::ALL.into_iter().filter(|s| s.uses_arguments()).collect();
+        let args: Vec<_> = Strategy::ALL
+            .into_iter()
+            .filter(|s| s.uses_arguments())
+            .collect();
         assert_eq!(args, [Aarl, HandCoded]);
         for s in Strategy::ALL {
-            assert_eq!(s.shaping(2.0, &ShapingConfig::default()).is_some(), s.is_learning());
+            assert_eq!(
+                s.shaping(2.0, &ShapingConfig::default()).is_some(),
+                s.is_learning()
+            );
         }
     }
 }

@@ -38,8 +38,15 @@ impl TileCoder {
     /// the table has `2^bits` slots (`1 ≤ bits ≤ 32`).
     pub fn new(widths: &[f64], tilings: usize, bits: u32) -> TileCoder {
         let scale = widths.iter().map(|w| tilings as f64 / w).collect();
-        let base = (0..widths.len() * tilings).map(|i| splitmix(i as u64)).collect();
-        TileCoder { tilings, bits, scale, base }
+        let base = (0..widths.len() * tilings)
+            .map(|i| splitmix(i as u64))
+            .collect();
+        TileCoder {
+            tilings,
+            bits,
+            scale,
+            base,
+        }
     }
 
     pub fn vars(&self) -> usize {
@@ -93,7 +100,9 @@ impl TileCoder {
         debug_assert_eq!(out.len(), self.active());
         let shift = 64 - self.bits;
         for ((&x, &scale), (bases, slots)) in state.iter().zip(&self.scale).zip(
-            self.base.chunks_exact(self.tilings).zip(out.chunks_exact_mut(self.tilings)),
+            self.base
+                .chunks_exact(self.tilings)
+                .zip(out.chunks_exact_mut(self.tilings)),
         ) {
             let (hm, hm1, r) = self.split(x, scale);
             for (j, (base, slot)) in bases.iter().zip(slots.iter_mut()).enumerate() {
@@ -108,8 +117,10 @@ impl TileCoder {
     pub fn visit(&self, state: &[f64], mut f: impl FnMut(u32)) {
         debug_assert_eq!(state.len(), self.vars());
         let shift = 64 - self.bits;
-        for ((&x, &scale), bases) in
-            state.iter().zip(&self.scale).zip(self.base.chunks_exact(self.tilings))
+        for ((&x, &scale), bases) in state
+            .iter()
+            .zip(&self.scale)
+            .zip(self.base.chunks_exact(self.tilings))
         {
             let (hm, hm1, r) = self.split(x, scale);
             for (j, base) in bases.iter().enumerate() {

@@ -7,7 +7,7 @@
 //! direct probe of the raw API showed `loan_uninit` = 1 allocation, `write_payload`, `send`,
 //! `receive`, `notify` and `try_wait` = 0. So the expected count is one per message sent.
 
-use aarl_protocol::shm::Service;
+use aarl_protocol::shm::ShmService;
 use aarl_protocol::shm::{
     Domain, Received, ServerPorts, ShmError, TakerPorts, WaitStrategy, ipc, local,
     remove_domain_resources,
@@ -50,7 +50,7 @@ fn allocations() -> u64 {
 const LONG: Duration = Duration::from_secs(20);
 
 /// One lock-step decision driven by hand in this thread, plus one wait that times out.
-fn round<S: Service>(
+fn round<S: ShmService>(
     run: u64,
     cycle: u64,
     server: &mut ServerPorts<S>,
@@ -102,7 +102,7 @@ const ROUNDS: u64 = 500;
 const SENT_PER_ROUND: u64 = 3 * N as u64;
 
 /// Allocations over `ROUNDS` warmed-up rounds.
-fn allocations_over_rounds<S: Service>(run: u64, wait: WaitStrategy) -> u64 {
+fn allocations_over_rounds<S: ShmService>(run: u64, wait: WaitStrategy) -> u64 {
     let n = N;
     let domain = Domain::new(run).unwrap();
     let mut server = ServerPorts::<S>::create(&domain, n, wait).unwrap();

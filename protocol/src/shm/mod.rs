@@ -28,7 +28,7 @@ pub use stats::{
 };
 pub use taker::{Received, TakerPorts};
 pub use taker_set::TakerSet;
-pub use wait::WaitStrategy;
+pub use wait::{ShmService, WaitStrategy};
 
 /// Re-exported so binaries can name the service types without depending on iceoryx2 directly.
 pub use iceoryx2::service::{Service, ipc, local};

@@ -1,5 +1,5 @@
 use super::layout::{self, Events, PubSub, ids};
-use super::{Domain, ExchangeStats, ShmError, TakerSet, WaitStrategy};
+use super::{Domain, ExchangeStats, ShmError, ShmService, TakerSet, WaitStrategy};
 use crate::{
     ActionMsg, ArgumentMsg, ControlKind, ControlMsg, Header, MAX_TAKERS, MessageError, Observation,
     SERVER_SENDER, TakerAction, service,
@@ -76,7 +76,7 @@ pub(crate) fn check_takers(takers: usize) -> Result<(), ShmError> {
     Ok(())
 }
 
-impl<S: Service> ServerPorts<S> {
+impl<S: ShmService> ServerPorts<S> {
     /// Creates (or opens, if a taker came first) every service of the run, sized for
     /// `takers`, and the server's ports; then wakes any taker already waiting.
     pub fn create(

@@ -1,7 +1,9 @@
 use super::layout::{self, Events, PubSub, ids};
 use super::pending::{Pending, Push};
 use super::server::check_takers;
-use super::{Domain, ExchangeStats, RejectReason, ShmError, TakerSet, WaitStrategy};
+use super::{
+    Domain, ExchangeStats, RejectReason, ShmError, ShmService, TakerSet, WaitStrategy,
+};
 use crate::{
     ActionMsg, ArgumentBits, ArgumentMsg, ControlKind, ControlMsg, Header, MAX_TAKERS,
     MessageError, Observation, SERVER_SENDER, service,
@@ -55,7 +57,7 @@ pub struct TakerPorts<S: Service> {
     _node: Node<S>,
 }
 
-impl<S: Service> TakerPorts<S> {
+impl<S: ShmService> TakerPorts<S> {
     /// Opens (or creates, if the server is not up yet) the run's services and taker `me`'s
     /// ports, then says hello as soon as the server listens (now, or during the first
     /// [`TakerPorts::receive_observation`]).
@@ -206,7 +208,7 @@ impl<S: Service> HelloPort<S> {
     }
 }
 
-impl<S: Service> TakerPorts<S> {
+impl<S: ShmService> TakerPorts<S> {
     pub fn me(&self) -> usize {
         self.me
     }

@@ -359,7 +359,7 @@ fn handshake_names_the_taker_that_never_came() {
 }
 
 /// One taker's side of the lock-step loop; returns its stats.
-fn taker_loop<S: Service>(
+fn taker_loop<S: ShmService>(
     domain: Domain,
     me: usize,
     n: usize,
@@ -394,7 +394,7 @@ fn taker_loop<S: Service>(
 }
 
 /// Server side: `decisions` lock-step decisions with the non-decision cycles in between.
-fn server_loop<S: Service>(
+fn server_loop<S: ShmService>(
     domain: &Domain,
     n: usize,
     decisions: u64,

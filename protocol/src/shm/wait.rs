@@ -1,8 +1,52 @@
 use super::ShmError;
-use iceoryx2::port::listener::Listener;
-use iceoryx2::port::listener::ListenerWaitError;
+use iceoryx2::port::listener::{Listener, ListenerWaitError};
+use iceoryx2::prelude::FileDescriptorBased;
 use iceoryx2::service::Service;
 use std::time::{Duration, Instant};
+
+/// The iceoryx2 service types the transport runs on: those whose listener is a file
+/// descriptor (`ipc`, `local` and their thread-safe variants), so a wait can block on it with
+/// a precise timeout.
+///
+/// Why not `Listener::timed_wait`: in 0.10 it is a socket receive timeout (`SO_RCVTIMEO`),
+/// which the kernel rounds to scheduler ticks; measured here, `timed_wait(50 µs)` returned
+/// after about 8 ms, and `timed_wait(20 ms)` after 24 ms. A real-time server cannot keep a
+/// 100 ms cycle on that. `ppoll` on the same descriptor wakes on the same notification and
+/// honours the timeout to within the timer slack.
+pub trait ShmService: Service {
+    fn listener_fd(listener: &Listener<Self>) -> i32;
+}
+
+impl<S: Service> ShmService for S
+where
+    Listener<S>: FileDescriptorBased,
+{
+    fn listener_fd(listener: &Listener<S>) -> i32 {
+        // SAFETY: the descriptor is only read here and used while `listener` is borrowed
+        // (it never changes during the listener's life).
+        unsafe { listener.file_descriptor().native_handle() }
+    }
+}
+
+/// Blocks until `fd` is readable or `timeout` passed; true when readable. An interrupted
+/// wait counts as a wake-up (the caller re-checks and goes on until its deadline).
+fn wait_readable(fd: i32, timeout: Duration) -> Result<bool, ShmError> {
+    let mut pfd = libc::pollfd { fd, events: libc::POLLIN, revents: 0 };
+    let ts = libc::timespec {
+        tv_sec: timeout.as_secs().min(i32::MAX as u64) as libc::time_t,
+        tv_nsec: libc::c_long::from(timeout.subsec_nanos() as i32),
+    };
+    // SAFETY: `pfd` and `ts` are valid for the call; one descriptor; no signal mask.
+    let n = unsafe { libc::ppoll(&mut pfd, 1, &ts, std::ptr::null()) };
+    if n >= 0 {
+        return Ok(n > 0);
+    }
+    let err = std::io::Error::last_os_error();
+    if err.kind() == std::io::ErrorKind::Interrupted {
+        return Ok(true);
+    }
+    Err(ShmError::ipc("poll", "listener", err))
+}
 
 /// How a port waits for the next message: poll for up to `spin`, yielding the core between
 /// polls so the peers it waits for can run (2 cores, N+1 processes), then block on the
@@ -43,7 +87,7 @@ impl WaitStrategy {
     /// Polls `ready` until it returns `Ok(true)` (→ `Ok(true)`) or `deadline` passes
     /// (→ `Ok(false)`). `ready` must drain the subscribers it looks at: a notification that
     /// came with an already-consumed message only causes one spurious re-check.
-    pub(crate) fn wait_until<S: Service>(
+    pub(crate) fn wait_until<S: ShmService>(
         &self,
         listener: &Listener<S>,
         deadline: Instant,
@@ -63,12 +107,14 @@ impl WaitStrategy {
             now = Instant::now();
         }
         let slice = self.slice.max(Duration::from_micros(1));
+        let fd = S::listener_fd(listener);
         while now < deadline {
-            match listener.timed_wait(|_| {}, (deadline - now).min(slice)) {
-                // A signal handler installed by the binary interrupted the wait: re-check and
-                // go on until the deadline.
-                Ok(_) | Err(ListenerWaitError::InterruptSignal) => {}
-                Err(e) => return Err(ShmError::ipc("wait on", "listener", e)),
+            if wait_readable(fd, (deadline - now).min(slice))? {
+                // Consume the notifications, so the next block really blocks.
+                match listener.try_wait(|_| {}) {
+                    Ok(_) | Err(ListenerWaitError::InterruptSignal) => {}
+                    Err(e) => return Err(ShmError::ipc("drain", "listener", e)),
+                }
             }
             if ready()? {
                 return Ok(true);
