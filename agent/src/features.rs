@@ -73,12 +73,18 @@ impl Features {
 
     /// min over takers of dist(K_{r+1}, T_t).
     pub fn min_dist_to_takers(&self, r: usize) -> f64 {
-        self.dist_kt[r][..self.n].iter().copied().fold(f64::INFINITY, f64::min)
+        self.dist_kt[r][..self.n]
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// min over takers of ang(K_{r+1}, T_t) at vertex K_1.
     pub fn min_angle_to_takers(&self, r: usize) -> f64 {
-        self.ang_kt[r][..self.n].iter().copied().fold(f64::INFINITY, f64::min)
+        self.ang_kt[r][..self.n]
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
     }
 }
 

@@ -8,7 +8,11 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 #[derive(Debug, Parser)]
-#[command(name = "aarl-taker", version, about = "One aarl taker: arguments, SCAF, grounded extension, SARSA(λ)")]
+#[command(
+    name = "aarl-taker",
+    version,
+    about = "One aarl taker: arguments, SCAF, grounded extension, SARSA(λ)"
+)]
 struct Cli {
     /// The run's config.toml (written by `aarl run`).
     #[arg(long)]
@@ -60,7 +64,11 @@ fn main() -> ExitCode {
                 eprintln!("aarl-taker: {}: {e}", path.display());
                 return ExitCode::from(1);
             }
-            tracing::info!(decisions = stats.counters.decisions, "taker {} finished", cli.taker);
+            tracing::info!(
+                decisions = stats.counters.decisions,
+                "taker {} finished",
+                cli.taker
+            );
             ExitCode::SUCCESS
         }
         Err(e) => {

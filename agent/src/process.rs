@@ -21,7 +21,9 @@ pub struct TakerStats {
 
 /// Where taker `me` (0-based) writes its counters inside the run folder.
 pub fn stats_path(run_dir: &Path, me: usize) -> PathBuf {
-    run_dir.join("logs").join(format!("taker-{}-stats.json", me + 1))
+    run_dir
+        .join("logs")
+        .join(format!("taker-{}-stats.json", me + 1))
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -33,7 +35,10 @@ pub enum ProcessError {
     #[error(transparent)]
     Shm(#[from] ShmError),
     #[error("{path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
 }
 
 impl ProcessError {
@@ -58,7 +63,10 @@ pub fn run(
     let domain = Domain::new(run_id)?;
     let wait = WaitStrategy::spin_then_block(file.runtime.spin());
     let mut ports = TakerPorts::<ipc::Service>::open(&domain, me, file.takers, wait)?;
-    let timeout = file.runtime.message_timeout().max(file.runtime.handshake_timeout());
+    let timeout = file
+        .runtime
+        .message_timeout()
+        .max(file.runtime.handshake_timeout());
     let mut obs = Observation::default();
     let mut inbox = [ArgumentBits::default(); MAX_TAKERS];
     let n = file.takers;
@@ -95,5 +103,9 @@ pub fn run(
             grounded_digest: decision.grounded_digest,
         })?;
     }
-    Ok(TakerStats { taker: me, counters: taker.counters(), exchange: ports.stats().to_record() })
+    Ok(TakerStats {
+        taker: me,
+        counters: taker.counters(),
+        exchange: ports.stats().to_record(),
+    })
 }

@@ -44,7 +44,10 @@ impl Default for TakerRunFile {
 #[derive(Debug, thiserror::Error)]
 pub enum RunFileError {
     #[error("{path}: {source}")]
-    Read { path: String, source: std::io::Error },
+    Read {
+        path: String,
+        source: std::io::Error,
+    },
     #[error("{path}: {message}")]
     Parse { path: String, message: String },
     #[error(transparent)]
@@ -55,8 +58,10 @@ pub enum RunFileError {
 
 impl TakerRunFile {
     pub fn load(path: &Path) -> Result<TakerRunFile, RunFileError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| RunFileError::Read { path: path.display().to_string(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| RunFileError::Read {
+            path: path.display().to_string(),
+            source,
+        })?;
         toml::from_str(&text).map_err(|e| RunFileError::Parse {
             path: path.display().to_string(),
             message: e.to_string(),

@@ -34,17 +34,26 @@ impl Scene {
             return Err(SceneError::Takers { got: n });
         }
         if keepers.len() != n + 1 {
-            return Err(SceneError::Keepers { keepers: keepers.len(), takers: n });
+            return Err(SceneError::Keepers {
+                keepers: keepers.len(),
+                takers: n,
+            });
         }
         let finite = |p: &Point| p.iter().all(|c| c.is_finite());
         if !finite(&ball) {
-            return Err(SceneError::NotFinite { what: "ball".into() });
+            return Err(SceneError::NotFinite {
+                what: "ball".into(),
+            });
         }
         if let Some(k) = keepers.iter().position(|p| !finite(p)) {
-            return Err(SceneError::NotFinite { what: format!("keeper {}", k + 1) });
+            return Err(SceneError::NotFinite {
+                what: format!("keeper {}", k + 1),
+            });
         }
         if let Some(t) = takers.iter().position(|p| !finite(p)) {
-            return Err(SceneError::NotFinite { what: format!("taker {}", t + 1) });
+            return Err(SceneError::NotFinite {
+                what: format!("taker {}", t + 1),
+            });
         }
         let mut scene = Scene {
             takers: n,

@@ -13,9 +13,7 @@ use aarl_protocol::{ArgumentBits, MAX_TAKERS, Observation, TakerAction};
 use serde::{Deserialize, Serialize};
 
 /// Where a taker gets its teammates' applicable arguments from.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum Exchange {
     /// Teammates publish the indexes of their applicable arguments (communication).
@@ -113,7 +111,13 @@ struct Observed {
 
 impl Taker {
     pub fn new(setup: &TakerSetup<'_>) -> Result<Taker, TakerError> {
-        let TakerSetup { me, takers, strategy, exchange, .. } = *setup;
+        let TakerSetup {
+            me,
+            takers,
+            strategy,
+            exchange,
+            ..
+        } = *setup;
         if strategy == Strategy::Keepaway {
             return Err(TakerError::NoTakerProcess(strategy));
         }
@@ -173,8 +177,12 @@ impl Taker {
             Some(engine) => engine.applicable(&features, self.me),
             None => ArgumentBits::default(),
         };
-        self.observed =
-            Some(Observed { scene, features, episode_ended: obs.end_reason().is_some(), own_bits });
+        self.observed = Some(Observed {
+            scene,
+            features,
+            episode_ended: obs.end_reason().is_some(),
+            own_bits,
+        });
         self.exchanges_arguments().then_some(own_bits)
     }
 
@@ -182,7 +190,10 @@ impl Taker {
     pub fn check_teammate(&self, sender: usize, bits: &ArgumentBits) -> bool {
         sender != self.me
             && sender < self.takers
-            && self.engine.as_ref().is_some_and(|e| e.check_bits(sender, bits).is_ok())
+            && self
+                .engine
+                .as_ref()
+                .is_some_and(|e| e.check_bits(sender, bits).is_ok())
     }
 
     /// Second half of a decision. `teammates` are the argument bits received from the other
@@ -215,7 +226,10 @@ impl Taker {
             self.counters.episodes_ended += 1;
         }
         let Some(learner) = &mut self.learner else {
-            return Ok(TakerDecision { action: hand_coded_action(recommended), grounded_digest });
+            return Ok(TakerDecision {
+                action: hand_coded_action(recommended),
+                grounded_digest,
+            });
         };
         if obs.episode_ended && learner.in_episode() {
             learner.end_episode(self.end_reward)?;
@@ -239,7 +253,10 @@ impl Taker {
         } else {
             learner.start_episode(&self.state, potentials)?
         };
-        Ok(TakerDecision { action: TakerAction::from_index(index), grounded_digest })
+        Ok(TakerDecision {
+            action: TakerAction::from_index(index),
+            grounded_digest,
+        })
     }
 }
 

@@ -10,7 +10,11 @@ mod grounded;
 mod run;
 
 #[derive(Debug, Parser)]
-#[command(name = "aarl", version, about = "Argumentation Accelerated Reinforcement Learning for RoboCup Takeaway")]
+#[command(
+    name = "aarl",
+    version,
+    about = "Argumentation Accelerated Reinforcement Learning for RoboCup Takeaway"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

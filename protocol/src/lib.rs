@@ -3,6 +3,9 @@
 //! memory. Everything here is plain data with fixed size, so the same values travel unchanged
 //! through shared memory and through the in-process transport (which is why both give
 //! byte-identical results).
+//!
+//! [`shm`] is the transport itself: the server's and the takers' iceoryx2 ports and the
+//! bounded lock-step exchange on top of them, generic over the iceoryx2 service type.
 
 mod action;
 mod message;

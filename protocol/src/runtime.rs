@@ -19,7 +19,7 @@ pub struct RuntimeConfig {
 impl Default for RuntimeConfig {
     fn default() -> Self {
         RuntimeConfig {
-            spin_us: 30,
+            spin_us: 50,
             message_timeout_ms: 10_000,
             handshake_timeout_ms: 30_000,
         }

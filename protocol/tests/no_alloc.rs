@@ -125,6 +125,15 @@ fn run_id(k: u64) -> u64 {
     (u64::from(std::process::id()) << 24) | (k << 4) | 0xc
 }
 
+/// Removes the domain's files even when the test fails half-way.
+struct Cleanup(u64);
+
+impl Drop for Cleanup {
+    fn drop(&mut self) {
+        let _ = remove_domain_resources(self.0);
+    }
+}
+
 #[test]
 fn local_exchange_allocates_only_iceoryx2s_loan_per_message() {
     for (k, wait) in [WaitStrategy::blocking(), WaitStrategy::default()]
@@ -143,8 +152,8 @@ fn ipc_exchange_allocates_only_iceoryx2s_loan_per_message() {
         .enumerate()
     {
         let run = run_id(10 + k as u64);
+        let _cleanup = Cleanup(run);
         let count = allocations_over_rounds::<ipc::Service>(run, wait);
-        remove_domain_resources(run).unwrap();
         assert_eq!(count, ROUNDS * SENT_PER_ROUND, "{wait:?}");
     }
 }

@@ -1,17 +1,24 @@
 //! End-to-end runs of `aarl run` with real processes: the field server and N takers over
 //! iceoryx2 shared memory, each run in its own domain.
 
-use aarl_tests::{domain_files, episodes_csv, processes_with, run_aarl, run_id_of, run_ok, wait_bounded};
+use aarl_tests::{
+    domain_files, episodes_csv, processes_with, run_aarl, run_id_of, run_ok, wait_bounded,
+};
 use std::time::{Duration, Instant};
 
 fn u(v: &serde_json::Value, key: &str) -> u64 {
-    v[key].as_u64().unwrap_or_else(|| panic!("{key} missing in {v}"))
+    v[key]
+        .as_u64()
+        .unwrap_or_else(|| panic!("{key} missing in {v}"))
 }
 
 fn check_shm_run(takers: usize) {
     let dir = tempfile::tempdir().unwrap();
     let n = takers.to_string();
-    let s = run_ok(dir.path(), &["--takers", &n, "--hours", "0.1", "--seed", "7"]);
+    let s = run_ok(
+        dir.path(),
+        &["--takers", &n, "--hours", "0.1", "--seed", "7"],
+    );
     assert_eq!(u(&s, "cycles"), 3600);
     assert!(u(&s, "episodes") > 0, "{s}");
     assert_eq!(u(&s, "agreement_violations"), 0);
@@ -20,7 +27,11 @@ fn check_shm_run(takers: usize) {
     let messages = s["messages"]["argument_messages"].as_u64().unwrap();
     assert_eq!(messages, decisions * (takers * (takers - 1)) as u64);
     let rows = episodes_csv(dir.path()).lines().count() as u64;
-    assert_eq!(rows, u(&s, "episodes") + 1, "header plus one row per episode");
+    assert_eq!(
+        rows,
+        u(&s, "episodes") + 1,
+        "header plus one row per episode"
+    );
 }
 
 #[test]
@@ -51,7 +62,19 @@ fn shm_and_in_process_write_the_same_episodes_and_so_do_two_shm_runs() {
     assert_eq!(reference, episodes_csv(&c));
     // A different seed is a different run.
     let d = dir.path().join("other-seed");
-    run_ok(&d, &["--takers", "3", "--hours", "0.1", "--seed", "12", "--transport", "in-process"]);
+    run_ok(
+        &d,
+        &[
+            "--takers",
+            "3",
+            "--hours",
+            "0.1",
+            "--seed",
+            "12",
+            "--transport",
+            "in-process",
+        ],
+    );
     assert_ne!(reference, episodes_csv(&d));
 }
 
@@ -61,7 +84,9 @@ fn two_runs_at_once_do_not_interfere() {
     let run = |name: &str, seed: &str| {
         let out = dir.path().join(name);
         let child = aarl_tests::aarl()
-            .args(["run", "--takers", "2", "--hours", "0.1", "--seed", seed, "--out"])
+            .args([
+                "run", "--takers", "2", "--hours", "0.1", "--seed", seed, "--out",
+            ])
             .arg(&out)
             .stdout(std::process::Stdio::null())
             .spawn()
@@ -74,8 +99,24 @@ fn two_runs_at_once_do_not_interfere() {
     assert!(wait_bounded(&mut b, Duration::from_secs(120)).success());
     for (out, seed) in [(&out_a, "21"), (&out_b, "22")] {
         let solo = dir.path().join(format!("solo-{seed}"));
-        run_ok(&solo, &["--takers", "2", "--hours", "0.1", "--seed", seed, "--transport", "in-process"]);
-        assert_eq!(episodes_csv(out), episodes_csv(&solo), "run with seed {seed}");
+        run_ok(
+            &solo,
+            &[
+                "--takers",
+                "2",
+                "--hours",
+                "0.1",
+                "--seed",
+                seed,
+                "--transport",
+                "in-process",
+            ],
+        );
+        assert_eq!(
+            episodes_csv(out),
+            episodes_csv(&solo),
+            "run with seed {seed}"
+        );
     }
 }
 
@@ -84,7 +125,9 @@ fn killing_a_taker_ends_the_run_cleanly() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
     let mut launcher = aarl_tests::aarl()
-        .args(["run", "--takers", "3", "--hours", "500", "--seed", "5", "--out"])
+        .args([
+            "run", "--takers", "3", "--hours", "500", "--seed", "5", "--out",
+        ])
         .arg(&out)
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
@@ -95,10 +138,16 @@ fn killing_a_taker_ends_the_run_cleanly() {
     let until = Instant::now() + Duration::from_secs(60);
     let (victim, run_hex) = loop {
         assert!(Instant::now() < until, "the run did not start");
-        assert!(launcher.try_wait().unwrap().is_none(), "the launcher exited early");
+        assert!(
+            launcher.try_wait().unwrap().is_none(),
+            "the launcher exited early"
+        );
         let procs = processes_with(&needle);
-        let rows = std::fs::read_to_string(out.join("episodes.csv")).map_or(0, |t| t.lines().count());
-        if let Some((pid, _)) = procs.iter().find(|(_, cmd)| cmd.contains("aarl-taker") && cmd.contains("--taker 2 "))
+        let rows =
+            std::fs::read_to_string(out.join("episodes.csv")).map_or(0, |t| t.lines().count());
+        if let Some((pid, _)) = procs
+            .iter()
+            .find(|(_, cmd)| cmd.contains("aarl-taker") && cmd.contains("--taker 2 "))
             && rows > 3
         {
             break (*pid, run_id_of(&procs).expect("run id on the command line"));
@@ -107,17 +156,39 @@ fn killing_a_taker_ends_the_run_cleanly() {
     };
     let before = episodes_csv(&out);
     let killed = Instant::now();
-    nix::sys::signal::kill(nix::unistd::Pid::from_raw(victim as i32), nix::sys::signal::Signal::SIGKILL).unwrap();
+    nix::sys::signal::kill(
+        nix::unistd::Pid::from_raw(victim as i32),
+        nix::sys::signal::Signal::SIGKILL,
+    )
+    .unwrap();
     let status = wait_bounded(&mut launcher, Duration::from_secs(30));
     let took = killed.elapsed();
     assert_eq!(status.code(), Some(1));
-    assert!(took < Duration::from_secs(2), "the launcher took {took:?} to end the run");
+    assert!(
+        took < Duration::from_secs(2),
+        "the launcher took {took:?} to end the run"
+    );
     let mut stderr = String::new();
     use std::io::Read;
-    launcher.stderr.take().unwrap().read_to_string(&mut stderr).unwrap();
-    assert!(stderr.contains("taker-2"), "the message names the dead taker: {stderr}");
-    assert!(processes_with(&needle).is_empty(), "processes of the run are left");
-    assert!(domain_files(&run_hex).is_empty(), "shared memory left: {:?}", domain_files(&run_hex));
+    launcher
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut stderr)
+        .unwrap();
+    assert!(
+        stderr.contains("taker-2"),
+        "the message names the dead taker: {stderr}"
+    );
+    assert!(
+        processes_with(&needle).is_empty(),
+        "processes of the run are left"
+    );
+    assert!(
+        domain_files(&run_hex).is_empty(),
+        "shared memory left: {:?}",
+        domain_files(&run_hex)
+    );
     // Every episode finished before the kill is still there, each row complete.
     let after = episodes_csv(&out);
     assert!(after.starts_with(&before));
@@ -130,7 +201,16 @@ fn killing_a_taker_ends_the_run_cleanly() {
 #[test]
 fn exchanged_arguments_agree_even_when_views_differ_but_local_ones_do_not() {
     let dir = tempfile::tempdir().unwrap();
-    let flags = ["--takers", "3", "--hours", "0.3", "--seed", "9", "--observation", "quantized"];
+    let flags = [
+        "--takers",
+        "3",
+        "--hours",
+        "0.3",
+        "--seed",
+        "9",
+        "--observation",
+        "quantized",
+    ];
     let shm = run_ok(&dir.path().join("arguments"), &flags);
     assert_eq!(u(&shm, "agreement_violations"), 0);
     let mut local = flags.to_vec();
@@ -142,7 +222,10 @@ fn exchanged_arguments_agree_even_when_views_differ_but_local_ones_do_not() {
 
 #[test]
 fn bad_input_exits_2_with_a_message() {
-    let out = run_aarl(&["run", "--takers", "9", "--out", "/tmp/aarl-never-created"], Duration::from_secs(30));
+    let out = run_aarl(
+        &["run", "--takers", "9", "--out", "/tmp/aarl-never-created"],
+        Duration::from_secs(30),
+    );
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("takers"));
 }
@@ -152,7 +235,9 @@ fn ctrl_c_stops_the_run_cleanly_with_exit_130() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
     let mut launcher = aarl_tests::aarl()
-        .args(["run", "--takers", "2", "--hours", "500", "--seed", "6", "--out"])
+        .args([
+            "run", "--takers", "2", "--hours", "500", "--seed", "6", "--out",
+        ])
         .arg(&out)
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null())
@@ -163,7 +248,8 @@ fn ctrl_c_stops_the_run_cleanly_with_exit_130() {
     let run_hex = loop {
         assert!(Instant::now() < until, "the run did not start");
         let procs = processes_with(&needle);
-        let rows = std::fs::read_to_string(out.join("episodes.csv")).map_or(0, |t| t.lines().count());
+        let rows =
+            std::fs::read_to_string(out.join("episodes.csv")).map_or(0, |t| t.lines().count());
         if procs.len() >= 3 && rows > 2 {
             break run_id_of(&procs).unwrap();
         }
@@ -173,7 +259,10 @@ fn ctrl_c_stops_the_run_cleanly_with_exit_130() {
     nix::sys::signal::kill(pid, nix::sys::signal::Signal::SIGINT).unwrap();
     let status = wait_bounded(&mut launcher, Duration::from_secs(30));
     assert_eq!(status.code(), Some(130));
-    assert!(processes_with(&needle).is_empty(), "processes of the run are left");
+    assert!(
+        processes_with(&needle).is_empty(),
+        "processes of the run are left"
+    );
     assert!(domain_files(&run_hex).is_empty());
     let csv = episodes_csv(&out);
     assert!(csv.lines().count() > 2 && csv.ends_with('\n'));
@@ -183,7 +272,10 @@ fn ctrl_c_stops_the_run_cleanly_with_exit_130() {
 fn real_time_mode_paces_cycles_at_100_ms() {
     let dir = tempfile::tempdir().unwrap();
     // 20 cycles: 2 s of wall clock at 100 ms per cycle.
-    let s = run_ok(dir.path(), &["--takers", "2", "--hours", "0.000556", "--realtime"]);
+    let s = run_ok(
+        dir.path(),
+        &["--takers", "2", "--hours", "0.000556", "--realtime"],
+    );
     assert_eq!(u(&s, "cycles"), 20);
     assert!(s["wall_seconds"].as_f64().unwrap() >= 1.9, "{s}");
     assert_eq!(s["realtime"].as_bool(), Some(true));

@@ -85,10 +85,9 @@ impl RunConfig {
     /// Reads a user's config file; unknown keys are errors (a typo must not silently run the
     /// defaults). Relative `args` paths are taken relative to the file.
     pub fn from_file(path: &Path) -> anyhow::Result<RunConfig> {
-        let text =
-            std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
+        let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
         let mut config: RunConfig = toml::from_str(&text).map_err(|e| {
-            let line = e.span().map(|s| text[..s.start].lines().count().max(1));
+            let line = e.span().map(|s| text[..s.start].matches('\n').count() + 1);
             match line {
                 Some(line) => anyhow::anyhow!("{}:{line}: {}", path.display(), e.message()),
                 None => anyhow::anyhow!("{}: {}", path.display(), e.message()),
@@ -182,7 +181,11 @@ mod tests {
 
     #[test]
     fn the_written_config_reads_back_identically() {
-        let mut c = RunConfig { takers: 3, strategy: Strategy::Sarsa, ..RunConfig::default() };
+        let mut c = RunConfig {
+            takers: 3,
+            strategy: Strategy::Sarsa,
+            ..RunConfig::default()
+        };
         c.resolve().unwrap();
         let text = c.to_toml().unwrap();
         let dir = tempfile::tempdir().unwrap();

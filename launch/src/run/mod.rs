@@ -72,7 +72,9 @@ fn parse_observation(s: &str) -> Result<ObservationMode, String> {
     match s {
         "exact" => Ok(ObservationMode::Exact),
         "quantized" => Ok(ObservationMode::Quantized),
-        _ => Err(format!("unknown observation mode `{s}` (exact or quantized)")),
+        _ => Err(format!(
+            "unknown observation mode `{s}` (exact or quantized)"
+        )),
     }
 }
 
@@ -85,7 +87,16 @@ impl RunArgs {
         macro_rules! flag {
             ($($f:ident),*) => { $( if let Some(v) = self.$f.clone() { c.$f = v; } )* };
         }
-        flag!(takers, strategy, hours, seed, transport, exchange, observation, field);
+        flag!(
+            takers,
+            strategy,
+            hours,
+            seed,
+            transport,
+            exchange,
+            observation,
+            field
+        );
         if self.realtime {
             c.realtime = true;
         }
@@ -132,11 +143,17 @@ pub fn main(args: RunArgs) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         RunEnd::Interrupted => {
-            eprintln!("aarl run: interrupted; finished episodes are in {}", out.display());
+            eprintln!(
+                "aarl run: interrupted; finished episodes are in {}",
+                out.display()
+            );
             Ok(ExitCode::from(130))
         }
         RunEnd::Failed(message) => {
-            eprintln!("aarl run: {message}; finished episodes are in {}", out.display());
+            eprintln!(
+                "aarl run: {message}; finished episodes are in {}",
+                out.display()
+            );
             Ok(ExitCode::from(1))
         }
     }
@@ -152,7 +169,11 @@ pub enum RunEnd {
 
 /// Runs `config` into the run folder `out` (created if needed; `config.toml`, `episodes.csv`,
 /// `summary.json` and `logs/` end up there).
-pub fn execute(config: &RunConfig, out: &Path, interrupted: &Arc<AtomicBool>) -> anyhow::Result<RunEnd> {
+pub fn execute(
+    config: &RunConfig,
+    out: &Path,
+    interrupted: &Arc<AtomicBool>,
+) -> anyhow::Result<RunEnd> {
     std::fs::create_dir_all(out.join("logs"))
         .with_context(|| format!("creating the run folder {}", out.display()))?;
     let config_path = out.join("config.toml");
@@ -163,7 +184,11 @@ pub fn execute(config: &RunConfig, out: &Path, interrupted: &Arc<AtomicBool>) ->
         Transport::InProcess => run_in_process(config, out, interrupted)?,
         Transport::Shm => run_shm(config, &config_path, out, interrupted)?,
     };
-    let Finished { session, exchange, takers } = match end {
+    let Finished {
+        session,
+        exchange,
+        takers,
+    } = match end {
         Ended::Finished(f) => *f,
         Ended::Interrupted => return Ok(RunEnd::Interrupted),
         Ended::Failed(m) => return Ok(RunEnd::Failed(m)),
@@ -199,18 +224,34 @@ enum Ended {
 }
 
 impl Ended {
-    fn finished(session: session::SessionReport, exchange: ExchangeStats, takers: Vec<TakerStats>) -> Ended {
-        Ended::Finished(Box::new(Finished { session, exchange, takers }))
+    fn finished(
+        session: session::SessionReport,
+        exchange: ExchangeStats,
+        takers: Vec<TakerStats>,
+    ) -> Ended {
+        Ended::Finished(Box::new(Finished {
+            session,
+            exchange,
+            takers,
+        }))
     }
 }
 
-fn run_in_process(config: &RunConfig, out: &Path, interrupted: &AtomicBool) -> anyhow::Result<Ended> {
+fn run_in_process(
+    config: &RunConfig,
+    out: &Path,
+    interrupted: &AtomicBool,
+) -> anyhow::Result<Ended> {
     let mut world = World::new(&config.world, config.seed)?;
     let csv_path = out.join("episodes.csv");
     let file = std::fs::File::create(&csv_path).with_context(|| csv_path.display().to_string())?;
     let mut episodes = EpisodeWriter::new(BufWriter::new(file))?;
     let mut stats = EpisodeStats::new(config.cycles());
-    let opts = SessionOptions { cycles: config.cycles(), realtime: config.realtime, stop: interrupted };
+    let opts = SessionOptions {
+        cycles: config.cycles(),
+        realtime: config.realtime,
+        stop: interrupted,
+    };
     // The takers read exactly what their processes would read: the written config.toml.
     let file = TakerRunFile::load(&out.join("config.toml"))?;
     let report = if config.strategy == Strategy::Keepaway {
@@ -225,11 +266,19 @@ fn run_in_process(config: &RunConfig, out: &Path, interrupted: &AtomicBool) -> a
         let takers = link
             .takers()
             .iter()
-            .map(|t| TakerStats { taker: t.me(), counters: t.counters(), exchange: ExchangeStats::default().to_record() })
+            .map(|t| TakerStats {
+                taker: t.me(),
+                counters: t.counters(),
+                exchange: ExchangeStats::default().to_record(),
+            })
             .collect();
         return Ok(Ended::finished(report, ExchangeStats::default(), takers));
     };
-    Ok(Ended::finished(report, ExchangeStats::default(), Vec::new()))
+    Ok(Ended::finished(
+        report,
+        ExchangeStats::default(),
+        Vec::new(),
+    ))
 }
 
 /// Finds `aarl-server` / `aarl-taker` beside this executable, then on `PATH`.
@@ -260,7 +309,8 @@ fn new_run_id() -> u64 {
     let nanos = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_nanos() as u64);
-    let mut z = nanos ^ (u64::from(std::process::id()) << 32) ^ COUNTER.fetch_add(1, Ordering::Relaxed);
+    let mut z =
+        nanos ^ (u64::from(std::process::id()) << 32) ^ COUNTER.fetch_add(1, Ordering::Relaxed);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     z ^ (z >> 31)
@@ -276,7 +326,11 @@ fn run_shm(
     interrupted: &Arc<AtomicBool>,
 ) -> anyhow::Result<Ended> {
     let server_bin = sibling("aarl-server")?;
-    let taker_bin = if config.strategy == Strategy::Keepaway { None } else { Some(sibling("aarl-taker")?) };
+    let taker_bin = if config.strategy == Strategy::Keepaway {
+        None
+    } else {
+        Some(sibling("aarl-taker")?)
+    };
     let run_id = new_run_id();
     let run_hex = format!("{run_id:016x}");
     let log = |name: &str| {
@@ -285,8 +339,15 @@ fn run_shm(
     };
     let mut sup = Supervisor::new(Arc::clone(interrupted));
     let mut server = Command::new(&server_bin);
-    server.arg("--config").arg(config_path).arg("--run-id").arg(&run_hex).arg("--out").arg(out);
-    sup.spawn("server", server, log("server")?).context("starting aarl-server")?;
+    server
+        .arg("--config")
+        .arg(config_path)
+        .arg("--run-id")
+        .arg(&run_hex)
+        .arg("--out")
+        .arg(out);
+    sup.spawn("server", server, log("server")?)
+        .context("starting aarl-server")?;
     if let Some(bin) = &taker_bin {
         for i in 1..=config.takers {
             let name = format!("taker-{i}");
@@ -300,7 +361,8 @@ fn run_shm(
                 .arg(i.to_string())
                 .arg("--out")
                 .arg(out);
-            sup.spawn(&name, taker, log(&name)?).with_context(|| format!("starting {name}"))?;
+            sup.spawn(&name, taker, log(&name)?)
+                .with_context(|| format!("starting {name}"))?;
         }
     }
     let outcome = sup.watch("server", Duration::from_secs(5));
@@ -323,11 +385,16 @@ fn run_shm(
         std::fs::read(&path).with_context(|| path.display().to_string())
     };
     let server_stats: ServerStats = serde_json::from_slice(&read(serve::stats_path(out))?)?;
-    let mut exchange = server_stats.exchange.as_ref().map(ExchangeStats::from_record).unwrap_or_default();
+    let mut exchange = server_stats
+        .exchange
+        .as_ref()
+        .map(ExchangeStats::from_record)
+        .unwrap_or_default();
     let mut takers = Vec::new();
     if taker_bin.is_some() {
         for i in 0..config.takers {
-            let stats: TakerStats = serde_json::from_slice(&read(taker_process::stats_path(out, i))?)?;
+            let stats: TakerStats =
+                serde_json::from_slice(&read(taker_process::stats_path(out, i))?)?;
             exchange.merge(&ExchangeStats::from_record(&stats.exchange));
             takers.push(stats);
         }

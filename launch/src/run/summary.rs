@@ -91,7 +91,11 @@ pub fn summarize(inputs: &SummaryInputs<'_>) -> RunSummary {
         let (nonempty, decisions) = inputs.takers.iter().fold((0u64, 0u64), |(a, b), t| {
             (a + t.counters.grounded_nonempty, b + t.counters.decisions)
         });
-        if decisions == 0 { 0.0 } else { nonempty as f64 / decisions as f64 }
+        if decisions == 0 {
+            0.0
+        } else {
+            nonempty as f64 / decisions as f64
+        }
     });
     RunSummary {
         takers: c.takers,
@@ -108,7 +112,11 @@ pub fn summarize(inputs: &SummaryInputs<'_>) -> RunSummary {
         mean_episode_seconds: inputs.episodes.mean_seconds(),
         final_mean_episode_seconds: inputs.episodes.final_mean_seconds(),
         wall_seconds: inputs.wall_seconds,
-        cycles_per_second: if s.wall_seconds > 0.0 { s.cycles as f64 / s.wall_seconds } else { 0.0 },
+        cycles_per_second: if s.wall_seconds > 0.0 {
+            s.cycles as f64 / s.wall_seconds
+        } else {
+            0.0
+        },
         grounded_nonempty_fraction,
         agreement_violations: s.agreement_violations,
         deadline_misses: s.deadline_misses,

@@ -55,7 +55,11 @@ pub fn describe(status: ExitStatus) -> String {
 
 impl Supervisor {
     pub fn new(interrupted: Arc<AtomicBool>) -> Supervisor {
-        Supervisor { children: Vec::new(), pgid: None, interrupted }
+        Supervisor {
+            children: Vec::new(),
+            pgid: None,
+            interrupted,
+        }
     }
 
     /// Starts `cmd` in the run's process group with stdout and stderr going to `log`.
@@ -67,7 +71,11 @@ impl Supervisor {
         if self.pgid.is_none() {
             self.pgid = Some(Pid::from_raw(child.id() as i32));
         }
-        self.children.push(Supervised { name: name.to_string(), child, status: None });
+        self.children.push(Supervised {
+            name: name.to_string(),
+            child,
+            status: None,
+        });
         Ok(())
     }
 
@@ -97,7 +105,10 @@ impl Supervisor {
             // leave on the server's stop message, and the server notices a missing taker.
             for c in &self.children {
                 if let Some(status) = c.status.filter(|s| !s.success()) {
-                    return Outcome::Died { name: c.name.clone(), status: describe(status) };
+                    return Outcome::Died {
+                        name: c.name.clone(),
+                        status: describe(status),
+                    };
                 }
             }
             let primary_done = primary_done_before(&self.children, primary);
@@ -110,7 +121,12 @@ impl Supervisor {
                 for c in &self.children {
                     match c.status {
                         Some(s) if s.success() => {}
-                        Some(s) => return Outcome::Died { name: c.name.clone(), status: describe(s) },
+                        Some(s) => {
+                            return Outcome::Died {
+                                name: c.name.clone(),
+                                status: describe(s),
+                            };
+                        }
                         None => {
                             return Outcome::Died {
                                 name: c.name.clone(),
@@ -133,7 +149,11 @@ impl Supervisor {
         if self.all_exited() {
             return;
         }
-        if let Some(c) = self.children.iter().find(|c| c.name == primary && c.status.is_none()) {
+        if let Some(c) = self
+            .children
+            .iter()
+            .find(|c| c.name == primary && c.status.is_none())
+        {
             let _ = kill(Pid::from_raw(c.child.id() as i32), Signal::SIGTERM);
         }
         if self.wait_all(grace) {
@@ -179,7 +199,9 @@ impl Supervisor {
 }
 
 fn primary_done_before(children: &[Supervised], primary: &str) -> bool {
-    children.iter().any(|c| c.name == primary && c.status.is_some_and(|s| s.success()))
+    children
+        .iter()
+        .any(|c| c.name == primary && c.status.is_some_and(|s| s.success()))
 }
 
 impl Drop for Supervisor {
@@ -215,7 +237,13 @@ mod tests {
         s.spawn("server", sh("sleep 30"), log()).unwrap();
         s.spawn("taker-1", sh("sleep 0.1; exit 3"), log()).unwrap();
         let out = s.watch("server", Duration::from_secs(1));
-        assert_eq!(out, Outcome::Died { name: "taker-1".into(), status: "exit code 3".into() });
+        assert_eq!(
+            out,
+            Outcome::Died {
+                name: "taker-1".into(),
+                status: "exit code 3".into()
+            }
+        );
         let t = Instant::now();
         s.shutdown("server", Duration::from_millis(200));
         assert!(s.all_exited());
@@ -228,15 +256,22 @@ mod tests {
         let mut s = Supervisor::new(flag);
         s.spawn("server", sh("sleep 0.1"), log()).unwrap();
         s.spawn("taker-1", sh("sleep 0.2"), log()).unwrap();
-        assert_eq!(s.watch("server", Duration::from_secs(5)), Outcome::Completed);
+        assert_eq!(
+            s.watch("server", Duration::from_secs(5)),
+            Outcome::Completed
+        );
     }
 
     #[test]
     fn interrupt_flag_stops_the_watch_and_the_ladder_kills_stubborn_children() {
         let flag = Arc::new(AtomicBool::new(true));
         let mut s = Supervisor::new(flag);
-        s.spawn("server", sh("trap '' TERM; sleep 30"), log()).unwrap();
-        assert_eq!(s.watch("server", Duration::from_secs(1)), Outcome::Interrupted);
+        s.spawn("server", sh("trap '' TERM; sleep 30"), log())
+            .unwrap();
+        assert_eq!(
+            s.watch("server", Duration::from_secs(1)),
+            Outcome::Interrupted
+        );
         s.shutdown("server", Duration::from_millis(100));
         assert!(s.all_exited());
     }

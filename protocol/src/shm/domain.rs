@@ -38,6 +38,13 @@ impl Domain {
             detail: format!("root path {root_text:?}: {e:?}"),
         })?;
         config.global.set_root_path(&root_path);
+        // No dead-node sweeps: a run whose process died is over, and the launcher removes the
+        // whole domain once every process is gone. A sweep racing a peer's normal exit finds
+        // a half-removed node and falls back to the *global* config (seen as a
+        // "Config::global_config()" warning), which must not happen inside a run's domain.
+        config.global.node.cleanup_dead_nodes_on_creation = false;
+        config.global.node.cleanup_dead_nodes_on_destruction = false;
+        config.global.service.cleanup_dead_nodes_on_open = false;
         Ok(Domain {
             run_id,
             prefix,

@@ -28,7 +28,11 @@ pub use stats::{
 };
 pub use taker::{Received, TakerPorts};
 pub use taker_set::TakerSet;
+/// The service types the ports run on (`ipc::Service` in production, `local::Service` in one
+/// process): iceoryx2's `Service` whose listener is a file descriptor. Named `Service` so
+/// generic code writes `S: shm::Service`.
+pub use wait::ShmService as Service;
 pub use wait::{ShmService, WaitStrategy};
 
 /// Re-exported so binaries can name the service types without depending on iceoryx2 directly.
-pub use iceoryx2::service::{Service, ipc, local};
+pub use iceoryx2::service::{ipc, local};

@@ -1,9 +1,7 @@
 use super::layout::{self, Events, PubSub, ids};
 use super::pending::{Pending, Push};
 use super::server::check_takers;
-use super::{
-    Domain, ExchangeStats, RejectReason, ShmError, ShmService, TakerSet, WaitStrategy,
-};
+use super::{Domain, ExchangeStats, RejectReason, ShmError, ShmService, TakerSet, WaitStrategy};
 use crate::{
     ActionMsg, ArgumentBits, ArgumentMsg, ControlKind, ControlMsg, Header, MAX_TAKERS,
     MessageError, Observation, SERVER_SENDER, service,

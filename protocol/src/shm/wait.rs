@@ -8,11 +8,11 @@ use std::time::{Duration, Instant};
 /// descriptor (`ipc`, `local` and their thread-safe variants), so a wait can block on it with
 /// a precise timeout.
 ///
-/// Why not `Listener::timed_wait`: in 0.10 it is a socket receive timeout (`SO_RCVTIMEO`),
-/// which the kernel rounds to scheduler ticks; measured here, `timed_wait(50 µs)` returned
-/// after about 8 ms, and `timed_wait(20 ms)` after 24 ms. A real-time server cannot keep a
-/// 100 ms cycle on that. `ppoll` on the same descriptor wakes on the same notification and
-/// honours the timeout to within the timer slack.
+/// Why the descriptor: in 0.10 `Listener::timed_wait` is a socket receive timeout
+/// (`SO_RCVTIMEO`), which the kernel rounds to scheduler ticks; measured here,
+/// `timed_wait(50 µs)` returned after about 8 ms and `timed_wait(20 ms)` after 24 ms. A
+/// real-time server cannot keep a 100 ms cycle on that, so the last stretch before a deadline
+/// polls the descriptor (`ppoll` honours the timeout to within the timer slack).
 pub trait ShmService: Service {
     fn listener_fd(listener: &Listener<Self>) -> i32;
 }
@@ -28,10 +28,20 @@ where
     }
 }
 
+/// Bound on how late `Listener::timed_wait` returns after its timeout (measured up to ~8 ms
+/// here; two scheduler ticks at HZ=100 is 20 ms).
+const COARSE: Duration = Duration::from_millis(20);
+/// Longest single poll in the last `COARSE` before a deadline.
+const FINE_SLICE: Duration = Duration::from_millis(1);
+
 /// Blocks until `fd` is readable or `timeout` passed; true when readable. An interrupted
 /// wait counts as a wake-up (the caller re-checks and goes on until its deadline).
 fn wait_readable(fd: i32, timeout: Duration) -> Result<bool, ShmError> {
-    let mut pfd = libc::pollfd { fd, events: libc::POLLIN, revents: 0 };
+    let mut pfd = libc::pollfd {
+        fd,
+        events: libc::POLLIN,
+        revents: 0,
+    };
     let ts = libc::timespec {
         tv_sec: timeout.as_secs().min(i32::MAX as u64) as libc::time_t,
         tv_nsec: libc::c_long::from(timeout.subsec_nanos() as i32),
@@ -62,8 +72,11 @@ pub struct WaitStrategy {
 
 impl WaitStrategy {
     /// Default polling budget, chosen by measurement (`cargo run -p aarl-protocol --release
-    /// --example lockstep`): see the crate README figures.
-    pub const DEFAULT_SPIN: Duration = Duration::from_micros(30);
+    /// --example lockstep`, 2-vCPU VM): with 3 taker processes a decision step took 10.6-15 µs
+    /// mean polling 30-100 µs, 31-95 µs when always blocking (the blocking figure depends on
+    /// how idle the cores are); 10 µs was too short for 3-4 takers, 50 µs was the best or
+    /// within noise of it for 2, 3 and 4 takers.
+    pub const DEFAULT_SPIN: Duration = Duration::from_micros(50);
     /// Longest single block; bounds how late a wait notices a condition that comes without a
     /// notification (a peer that appeared or vanished).
     pub const DEFAULT_SLICE: Duration = Duration::from_millis(10);
@@ -109,8 +122,21 @@ impl WaitStrategy {
         let slice = self.slice.max(Duration::from_micros(1));
         let fd = S::listener_fd(listener);
         while now < deadline {
-            if wait_readable(fd, (deadline - now).min(slice))? {
-                // Consume the notifications, so the next block really blocks.
+            let remaining = deadline - now;
+            if remaining > COARSE {
+                // iceoryx2's own wait: wakes on every notification; its timeout is coarse, so
+                // stop it early enough to meet the deadline.
+                match listener.timed_wait(|_| {}, slice.min(remaining - COARSE)) {
+                    Ok(_) | Err(ListenerWaitError::InterruptSignal) => {}
+                    Err(e) => return Err(ShmError::ipc("wait on", "listener", e)),
+                }
+            } else {
+                // The last stretch, to the deadline's precision. Blocking on the descriptor
+                // bypasses the listener's notified flag, which can be left set with an empty
+                // socket when a drain races a notification; then the notifier sends no
+                // datagram and the poll does not wake. Short polls followed by a drain bound
+                // that miss to FINE_SLICE.
+                wait_readable(fd, remaining.min(FINE_SLICE))?;
                 match listener.try_wait(|_| {}) {
                     Ok(_) | Err(ListenerWaitError::InterruptSignal) => {}
                     Err(e) => return Err(ShmError::ipc("drain", "listener", e)),

@@ -1,0 +1,61 @@
+//! Learning happens: in-process 2-Takeaway runs of a few simulated hours, where the takers'
+//! mean episode duration in the last hour is clearly below the first hour's. Fixed seed, so
+//! the outcome is deterministic; the statistical comparison of strategies belongs to
+//! `aarl experiment`.
+
+use aarl_tests::{episodes_csv, run_ok};
+
+/// Mean episode seconds of the episodes ending in each simulated hour.
+fn hourly_means(csv: &str) -> Vec<f64> {
+    let mut sums: Vec<(f64, u32)> = Vec::new();
+    for line in csv.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let end: u64 = f[2].parse().unwrap();
+        let duration: f64 = f[3].parse().unwrap();
+        // An episode ending on the last cycle of hour h (end = 36,000·(h+1)) belongs to h.
+        let hour = (end.saturating_sub(1) / 36_000) as usize;
+        if sums.len() <= hour {
+            sums.resize(hour + 1, (0.0, 0));
+        }
+        sums[hour].0 += duration / 10.0;
+        sums[hour].1 += 1;
+    }
+    sums.into_iter()
+        .map(|(s, n)| s / f64::from(n.max(1)))
+        .collect()
+}
+
+fn learns(strategy: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let flags = [
+        "--takers",
+        "2",
+        "--hours",
+        "6",
+        "--seed",
+        "2",
+        "--strategy",
+        strategy,
+    ];
+    run_ok(
+        dir.path(),
+        &[&flags[..], &["--transport", "in-process"]].concat(),
+    );
+    let means = hourly_means(&episodes_csv(dir.path()));
+    assert_eq!(means.len(), 6, "{means:?}");
+    let (first, last) = (means[0], means[5]);
+    assert!(
+        last < 0.8 * first,
+        "{strategy}: first hour {first:.1} s, last hour {last:.1} s ({means:?})"
+    );
+}
+
+#[test]
+fn aarl_takers_learn() {
+    learns("aarl");
+}
+
+#[test]
+fn sarsa_takers_learn() {
+    learns("sarsa");
+}
