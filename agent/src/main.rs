@@ -18,7 +18,7 @@ struct Cli {
     #[arg(long)]
     config: PathBuf,
     /// Run id (hex) naming the run's iceoryx2 domain.
-    #[arg(long, value_parser = parse_run_id)]
+    #[arg(long, value_parser = aarl_protocol::parse_run_id)]
     run_id: u64,
     /// This taker's number, 1-based (taker-1 is T1).
     #[arg(long)]
@@ -26,10 +26,6 @@ struct Cli {
     /// The run folder (the taker writes logs/taker-<i>-stats.json there at the end).
     #[arg(long)]
     out: PathBuf,
-}
-
-fn parse_run_id(s: &str) -> Result<u64, String> {
-    u64::from_str_radix(s.trim_start_matches("0x"), 16).map_err(|e| format!("run id `{s}`: {e}"))
 }
 
 fn main() -> ExitCode {

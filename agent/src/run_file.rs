@@ -5,7 +5,7 @@
 use crate::shaping::ShapingConfig;
 use crate::taker::{Exchange, TakerSetup};
 use crate::{ArgSetError, ArgumentSet, LearnerConfig, Strategy};
-use aarl_protocol::RuntimeConfig;
+use aarl_protocol::{RuntimeConfig, load_run_file};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -43,13 +43,8 @@ impl Default for TakerRunFile {
 
 #[derive(Debug, thiserror::Error)]
 pub enum RunFileError {
-    #[error("{path}: {source}")]
-    Read {
-        path: String,
-        source: std::io::Error,
-    },
-    #[error("{path}: {message}")]
-    Parse { path: String, message: String },
+    #[error(transparent)]
+    File(#[from] aarl_protocol::RunFileError),
     #[error(transparent)]
     Arguments(#[from] ArgSetError),
     #[error("c = {0}: Eq. 1 needs a finite c > 0")]
@@ -58,14 +53,7 @@ pub enum RunFileError {
 
 impl TakerRunFile {
     pub fn load(path: &Path) -> Result<TakerRunFile, RunFileError> {
-        let text = std::fs::read_to_string(path).map_err(|source| RunFileError::Read {
-            path: path.display().to_string(),
-            source,
-        })?;
-        toml::from_str(&text).map_err(|e| RunFileError::Parse {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })
+        Ok(load_run_file(path)?)
     }
 
     /// The argument set of the run, with the `c` override applied.

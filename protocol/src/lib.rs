@@ -20,7 +20,7 @@ pub use message::{
     MessageError, PROTOCOL_VERSION, SERVER_SENDER,
 };
 pub use observation::{Body, Observation};
-pub use runtime::RuntimeConfig;
+pub use runtime::{RunFileError, RuntimeConfig, load_run_file, parse_run_id};
 
 /// Largest supported N in N-Takeaway (N takers, N+1 keepers).
 pub const MAX_TAKERS: usize = 8;

@@ -39,3 +39,35 @@ impl RuntimeConfig {
         Duration::from_millis(self.handshake_timeout_ms)
     }
 }
+
+/// The run's `config.toml` could not be read as a process's view of it.
+#[derive(Debug, thiserror::Error)]
+pub enum RunFileError {
+    #[error("{path}: {source}")]
+    Read {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("{path}: {message}")]
+    Parse { path: String, message: String },
+}
+
+/// Reads the run's `config.toml` as the view `T` one process needs (each process ignores the
+/// keys that belong to the others).
+pub fn load_run_file<T: serde::de::DeserializeOwned>(
+    path: &std::path::Path,
+) -> Result<T, RunFileError> {
+    let text = std::fs::read_to_string(path).map_err(|source| RunFileError::Read {
+        path: path.display().to_string(),
+        source,
+    })?;
+    toml::from_str(&text).map_err(|e| RunFileError::Parse {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
+/// Parses a run id as the launcher writes it on the command line (hex, `0x` optional).
+pub fn parse_run_id(s: &str) -> Result<u64, String> {
+    u64::from_str_radix(s.trim_start_matches("0x"), 16).map_err(|e| format!("run id `{s}`: {e}"))
+}

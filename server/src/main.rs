@@ -50,12 +50,8 @@ struct Cli {
     #[arg(long, conflicts_with = "standalone")]
     config: Option<PathBuf>,
     /// Run id (hex) naming the run's iceoryx2 domain; given by `aarl run`.
-    #[arg(long, value_parser = parse_run_id)]
+    #[arg(long, value_parser = aarl_protocol::parse_run_id)]
     run_id: Option<u64>,
-}
-
-fn parse_run_id(s: &str) -> Result<u64, String> {
-    u64::from_str_radix(s.trim_start_matches("0x"), 16).map_err(|e| format!("run id `{s}`: {e}"))
 }
 
 /// Serves a run of `aarl run`: SIGTERM or SIGINT stop it cooperatively (the takers are told,

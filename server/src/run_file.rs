@@ -4,7 +4,7 @@
 
 use crate::config::{ObservationMode, TakerControl, WorldConfig};
 use crate::episodes::CYCLES_PER_HOUR;
-use aarl_protocol::RuntimeConfig;
+use aarl_protocol::{RunFileError, RuntimeConfig, load_run_file};
 use serde::Deserialize;
 use std::path::Path;
 
@@ -39,27 +39,9 @@ impl Default for ServerRunFile {
     }
 }
 
-#[derive(Debug, thiserror::Error)]
-pub enum RunFileError {
-    #[error("{path}: {source}")]
-    Read {
-        path: String,
-        source: std::io::Error,
-    },
-    #[error("{path}: {message}")]
-    Parse { path: String, message: String },
-}
-
 impl ServerRunFile {
     pub fn load(path: &Path) -> Result<ServerRunFile, RunFileError> {
-        let text = std::fs::read_to_string(path).map_err(|source| RunFileError::Read {
-            path: path.display().to_string(),
-            source,
-        })?;
-        toml::from_str(&text).map_err(|e| RunFileError::Parse {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })
+        load_run_file(path)
     }
 
     /// The world of this run: the `[world]` table with the top-level keys applied (they are

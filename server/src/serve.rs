@@ -2,10 +2,11 @@
 //! over iceoryx2, `episodes.csv` and the server's counters (`logs/server-stats.json`) out.
 
 use crate::episodes::{EpisodeStats, EpisodeWriter, write_json_atomic};
-use crate::run_file::{RunFileError, ServerRunFile};
+use crate::run_file::ServerRunFile;
 use crate::session::{self, SessionError, SessionOptions, SessionReport};
 use crate::shm_link::ShmLink;
 use crate::{ConfigError, TakerControl, World};
+use aarl_protocol::RunFileError;
 use aarl_protocol::shm::{Domain, ServerPorts, ShmError, StatsRecord, WaitStrategy, ipc};
 use serde::{Deserialize, Serialize};
 use std::io::BufWriter;

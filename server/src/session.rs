@@ -119,6 +119,11 @@ pub fn run<W: Write>(
             for (taker, msg) in actions[..n].iter().enumerate() {
                 let Some(msg) = msg else {
                     report.deadline_misses += 1;
+                    tracing::warn!(
+                        cycle,
+                        "taker {} missed the decision deadline; it keeps its last action",
+                        taker + 1
+                    );
                     continue;
                 };
                 if *digest.get_or_insert(msg.grounded_digest) != msg.grounded_digest {

@@ -33,7 +33,8 @@ pub struct ExperimentArgs {
     /// Simulated hours per learning run.
     #[arg(long)]
     pub hours: Option<f64>,
-    /// Runs at the same time [default: the number of cores].
+    /// Runs at the same time [default: the number of cores in-process; over shm, cores
+    /// divided by the processes of the largest run (at least 1)].
     #[arg(long)]
     pub jobs: Option<usize>,
     #[arg(long, value_enum)]
@@ -69,9 +70,8 @@ pub fn main(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
         .out
         .clone()
         .unwrap_or_else(|| Path::new("experiments").join(&plan.name));
-    let parallel = args
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    let parallel = args.jobs.unwrap_or_else(|| default_jobs(&plan, cores));
     let exe = std::env::current_exe()
         .map_err(|e| anyhow::anyhow!("cannot find the aarl executable: {e}"))?;
     let stop = Arc::new(AtomicBool::new(false));
@@ -80,6 +80,22 @@ pub fn main(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
             .map_err(|e| anyhow::anyhow!("cannot install the Ctrl-C handler: {e}"))?;
     }
     run_experiment(&plan, &out, &exe, parallel, &stop)
+}
+
+/// Runs at a time when `--jobs` is not given. An shm run is N+1 processes that wait on each
+/// other in lock-step; more of them than cores slows every run down (fig4-3 over shm on 2
+/// cores: 16.6 s per run with 2 jobs, 6.3 s with 1), so over shm the cores are shared out.
+fn default_jobs(plan: &Plan, cores: usize) -> usize {
+    if plan.transport == Some(Transport::InProcess) {
+        return cores;
+    }
+    let largest = plan
+        .series
+        .iter()
+        .map(|s| s.takers as usize + 1)
+        .max()
+        .unwrap_or(1);
+    (cores / largest).max(1)
 }
 
 /// Runs what is left of `plan` in `out` with `program` (the `aarl` executable), then writes the

@@ -3,6 +3,7 @@
 //! a seed gives the same `episodes.csv` either way.
 
 use aarl_agent::Taker;
+use aarl_protocol::shm::ExchangeStats;
 use aarl_protocol::{ActionMsg, ArgumentBits, Header, MAX_TAKERS, Observation};
 use aarl_server::session::{LinkError, TakerLink};
 
@@ -11,6 +12,8 @@ pub struct InProcessLink {
     takers: Vec<Taker>,
     bits: [Option<ArgumentBits>; MAX_TAKERS],
     inbox: [ArgumentBits; MAX_TAKERS],
+    /// Only the decision latency (all takers' decide, by direct calls); nothing is sent.
+    stats: ExchangeStats,
 }
 
 impl InProcessLink {
@@ -19,11 +22,16 @@ impl InProcessLink {
             takers,
             bits: [None; MAX_TAKERS],
             inbox: [ArgumentBits::default(); MAX_TAKERS],
+            stats: ExchangeStats::default(),
         }
     }
 
     pub fn takers(&self) -> &[Taker] {
         &self.takers
+    }
+
+    pub fn stats(&self) -> &ExchangeStats {
+        &self.stats
     }
 }
 
@@ -35,6 +43,7 @@ impl TakerLink for InProcessLink {
         _deadline: Option<std::time::Instant>,
     ) -> Result<(), LinkError> {
         let n = self.takers.len();
+        let started = std::time::Instant::now();
         for (i, taker) in self.takers.iter_mut().enumerate() {
             self.bits[i] = taker.observe(&observations[i]);
         }
@@ -55,6 +64,7 @@ impl TakerLink for InProcessLink {
                 grounded_digest: decision.grounded_digest,
             });
         }
+        self.stats.record_decision(started.elapsed());
         Ok(())
     }
 

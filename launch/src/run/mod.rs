@@ -272,7 +272,7 @@ fn run_in_process(
                 exchange: ExchangeStats::default().to_record(),
             })
             .collect();
-        return Ok(Ended::finished(report, ExchangeStats::default(), takers));
+        return Ok(Ended::finished(report, link.stats().clone(), takers));
     };
     Ok(Ended::finished(
         report,

@@ -170,11 +170,11 @@ impl ExchangeStats {
         self.rejected.count(error.into());
     }
 
-    pub(crate) fn record_exchange(&mut self, latency: Duration) {
+    pub fn record_exchange(&mut self, latency: Duration) {
         self.exchange_latency_ns.saturating_record(nanos(latency));
     }
 
-    pub(crate) fn record_decision(&mut self, latency: Duration) {
+    pub fn record_decision(&mut self, latency: Duration) {
         self.decision_latency_ns.saturating_record(nanos(latency));
     }
 
