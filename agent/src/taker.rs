@@ -270,3 +270,126 @@ pub fn taker_seed(run_seed: u64, me: usize) -> u64 {
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     z ^ (z >> 31)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shaping::ShapingConfig;
+    use aarl_protocol::{Body, Header};
+
+    fn observation(me: usize) -> Observation {
+        // 2-Takeaway: keeper 0 holds the ball; taker 0 is next to it, taker 1 far away.
+        let mut obs = Observation {
+            takers: 2,
+            observer: me as u32,
+            decision_due: 1,
+            ..Default::default()
+        };
+        obs.header = Header::new(aarl_protocol::SERVER_SENDER, 0, 0, 0);
+        obs.ball = Body {
+            pos: [0.0, 0.0],
+            ..Default::default()
+        };
+        for (k, p) in [[0.5, 0.0], [12.0, 0.0], [0.0, 15.0]]
+            .into_iter()
+            .enumerate()
+        {
+            obs.keepers[k].pos = p;
+        }
+        obs.takers_state[0].pos = [2.0, 1.0];
+        obs.takers_state[1].pos = [8.0, 9.0];
+        obs
+    }
+
+    fn taker(strategy: Strategy, exchange: Exchange, me: usize) -> Taker {
+        let set = ArgumentSet::builtin();
+        let learner = LearnerConfig::default();
+        let shaping = ShapingConfig::default();
+        Taker::new(&TakerSetup {
+            me,
+            takers: 2,
+            strategy,
+            exchange,
+            arguments: &set,
+            learner: &learner,
+            shaping: &shaping,
+            seed: taker_seed(1, me),
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn exchanged_and_local_arguments_give_the_same_decision_on_the_same_view() {
+        let obs = [observation(0), observation(1)];
+        let mut exchanging = [
+            taker(Strategy::HandCoded, Exchange::Arguments, 0),
+            taker(Strategy::HandCoded, Exchange::Arguments, 1),
+        ];
+        let bits: Vec<ArgumentBits> = exchanging
+            .iter_mut()
+            .zip(&obs)
+            .map(|(t, o)| t.observe(o).unwrap())
+            .collect();
+        assert!(exchanging[0].check_teammate(1, &bits[1]));
+        assert!(
+            !exchanging[0].check_teammate(1, &bits[0]),
+            "taker 0's bits are not taker 1's"
+        );
+        let d0 = exchanging[0]
+            .decide(&[ArgumentBits::default(), bits[1]])
+            .unwrap();
+        let d1 = exchanging[1]
+            .decide(&[bits[0], ArgumentBits::default()])
+            .unwrap();
+        assert_eq!(d0.grounded_digest, d1.grounded_digest);
+        // The taker closest to the holder is told to tackle (TK promotes the top value).
+        assert_eq!(d0.action, TakerAction::TackleBall);
+
+        let mut local = taker(Strategy::HandCoded, Exchange::Local, 0);
+        assert_eq!(local.observe(&obs[0]), None, "a local taker sends nothing");
+        assert_eq!(local.decide(&[]).unwrap(), d0);
+    }
+
+    #[test]
+    fn learners_start_and_end_episodes_from_the_observation() {
+        let mut t = taker(Strategy::Sarsa, Exchange::Arguments, 0);
+        assert_eq!(
+            t.observe(&observation(0)),
+            None,
+            "sarsa takers exchange no arguments"
+        );
+        t.decide(&[]).unwrap();
+        assert!(t.learner().unwrap().in_episode());
+        let mut ended = observation(0);
+        ended.end = aarl_protocol::EndReason::Taken.code();
+        t.observe(&ended);
+        let d = t.decide(&[]).unwrap();
+        assert_eq!(d.grounded_digest, 0);
+        assert_eq!(t.counters().episodes_ended, 1);
+        assert_eq!(t.counters().decisions, 2);
+        assert!(matches!(t.decide(&[]), Err(TakerError::NoObservation)));
+    }
+
+    #[test]
+    fn keepaway_takers_are_not_processes() {
+        let set = ArgumentSet::builtin();
+        let learner = LearnerConfig::default();
+        let shaping = ShapingConfig::default();
+        let setup = TakerSetup {
+            me: 0,
+            takers: 2,
+            strategy: Strategy::Keepaway,
+            exchange: Exchange::Arguments,
+            arguments: &set,
+            learner: &learner,
+            shaping: &shaping,
+            seed: 0,
+        };
+        assert!(matches!(
+            Taker::new(&setup),
+            Err(TakerError::NoTakerProcess(_))
+        ));
+        assert_ne!(taker_seed(1, 0), taker_seed(1, 1));
+        assert_ne!(taker_seed(1, 0), taker_seed(2, 0));
+    }
+}

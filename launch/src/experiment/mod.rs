@@ -246,6 +246,25 @@ fn write_atomically(path: &Path, text: &str) -> anyhow::Result<()> {
 mod tests {
     use super::*;
 
+    #[test]
+    fn shm_experiments_share_the_cores_out_between_runs() {
+        let plan = |transport| {
+            let overrides = Overrides {
+                runs: Some(2),
+                hours: Some(1.0),
+                transport,
+            };
+            Plan::from_preset(Preset::Fig4Three, overrides).unwrap()
+        };
+        assert_eq!(default_jobs(&plan(Some(Transport::InProcess)), 2), 2);
+        assert_eq!(default_jobs(&plan(Some(Transport::Shm)), 2), 1);
+        assert_eq!(
+            default_jobs(&plan(None), 8),
+            2,
+            "3 takers + the server per run"
+        );
+    }
+
     /// The whole pipeline with a shell in place of `aarl run`, which writes a run folder in the
     /// contract's format: episodes get shorter with simulated time, aarl faster than sarsa.
     #[test]
