@@ -6,7 +6,7 @@ use super::ShmError;
 use crate::{ActionMsg, ArgumentMsg, ControlMsg, DECISION_PERIOD, Observation, service};
 use iceoryx2::node::Node;
 use iceoryx2::port::event_id::EventId;
-use iceoryx2::prelude::ServiceName;
+use iceoryx2::prelude::{ServiceName, ZeroCopySend};
 use iceoryx2::service::Service;
 use iceoryx2::service::port_factory::{event, publish_subscribe};
 
@@ -48,22 +48,42 @@ fn nodes(takers: usize) -> usize {
     takers + 1
 }
 
+/// One pub-sub service of the run, sized for `publishers` senders and `subscribers` readers
+/// with a per-reader queue of `buffer`; a full queue drops its oldest message.
+fn pubsub<S: Service, T>(
+    node: &Node<S>,
+    text: &str,
+    (publishers, subscribers): (usize, usize),
+    buffer: usize,
+    takers: usize,
+) -> Result<PubSub<S, T>, ShmError>
+where
+    T: std::fmt::Debug + ZeroCopySend + 'static,
+{
+    node.service_builder(&name(text)?)
+        .publish_subscribe::<T>()
+        .max_publishers(publishers)
+        .max_subscribers(subscribers)
+        .max_nodes(nodes(takers))
+        .subscriber_max_buffer_size(buffer)
+        .history_size(0)
+        .enable_safe_overflow(true)
+        .open_or_create()
+        .map_err(|e| ShmError::ipc("open or create", text, e))
+}
+
 pub(crate) fn observations<S: Service>(
     node: &Node<S>,
     taker: usize,
     takers: usize,
 ) -> Result<PubSub<S, Observation>, ShmError> {
-    let text = service::observation(taker);
-    node.service_builder(&name(&text)?)
-        .publish_subscribe::<Observation>()
-        .max_publishers(1)
-        .max_subscribers(1)
-        .max_nodes(nodes(takers))
-        .subscriber_max_buffer_size(OBSERVATION_BUFFER)
-        .history_size(0)
-        .enable_safe_overflow(true)
-        .open_or_create()
-        .map_err(|e| ShmError::ipc("open or create", &text, e))
+    pubsub(
+        node,
+        &service::observation(taker),
+        (1, 1),
+        OBSERVATION_BUFFER,
+        takers,
+    )
 }
 
 pub(crate) fn arguments<S: Service>(
@@ -71,65 +91,47 @@ pub(crate) fn arguments<S: Service>(
     sender: usize,
     takers: usize,
 ) -> Result<PubSub<S, ArgumentMsg>, ShmError> {
-    let text = service::arguments(sender);
-    node.service_builder(&name(&text)?)
-        .publish_subscribe::<ArgumentMsg>()
-        .max_publishers(1)
-        .max_subscribers(takers.saturating_sub(1).max(1))
-        .max_nodes(nodes(takers))
-        .subscriber_max_buffer_size(ARGUMENT_BUFFER)
-        .history_size(0)
-        .enable_safe_overflow(true)
-        .open_or_create()
-        .map_err(|e| ShmError::ipc("open or create", &text, e))
+    let readers = takers.saturating_sub(1).max(1);
+    pubsub(
+        node,
+        &service::arguments(sender),
+        (1, readers),
+        ARGUMENT_BUFFER,
+        takers,
+    )
 }
 
 pub(crate) fn actions<S: Service>(
     node: &Node<S>,
     takers: usize,
 ) -> Result<PubSub<S, ActionMsg>, ShmError> {
-    node.service_builder(&name(service::ACTIONS)?)
-        .publish_subscribe::<ActionMsg>()
-        .max_publishers(takers)
-        .max_subscribers(1)
-        .max_nodes(nodes(takers))
-        .subscriber_max_buffer_size(ACTION_BUFFER)
-        .history_size(0)
-        .enable_safe_overflow(true)
-        .open_or_create()
-        .map_err(|e| ShmError::ipc("open or create", service::ACTIONS, e))
+    pubsub(node, service::ACTIONS, (takers, 1), ACTION_BUFFER, takers)
 }
 
 pub(crate) fn control_up<S: Service>(
     node: &Node<S>,
     takers: usize,
 ) -> Result<PubSub<S, ControlMsg>, ShmError> {
-    node.service_builder(&name(service::CONTROL_UP)?)
-        .publish_subscribe::<ControlMsg>()
-        .max_publishers(takers)
-        .max_subscribers(1)
-        .max_nodes(nodes(takers))
-        .subscriber_max_buffer_size(CONTROL_BUFFER)
-        .history_size(0)
-        .enable_safe_overflow(true)
-        .open_or_create()
-        .map_err(|e| ShmError::ipc("open or create", service::CONTROL_UP, e))
+    pubsub(
+        node,
+        service::CONTROL_UP,
+        (takers, 1),
+        CONTROL_BUFFER,
+        takers,
+    )
 }
 
 pub(crate) fn control_down<S: Service>(
     node: &Node<S>,
     takers: usize,
 ) -> Result<PubSub<S, ControlMsg>, ShmError> {
-    node.service_builder(&name(service::CONTROL_DOWN)?)
-        .publish_subscribe::<ControlMsg>()
-        .max_publishers(1)
-        .max_subscribers(takers)
-        .max_nodes(nodes(takers))
-        .subscriber_max_buffer_size(CONTROL_BUFFER)
-        .history_size(0)
-        .enable_safe_overflow(true)
-        .open_or_create()
-        .map_err(|e| ShmError::ipc("open or create", service::CONTROL_DOWN, e))
+    pubsub(
+        node,
+        service::CONTROL_DOWN,
+        (1, takers),
+        CONTROL_BUFFER,
+        takers,
+    )
 }
 
 /// Wakes taker `taker`: notified by the server and by the N−1 teammates.
