@@ -3,11 +3,11 @@
 //!
 //! `cargo bench -p aarl-agent --bench argumentation`
 
-use aarl_agent::af::Grounded;
-use aarl_agent::bitset;
-use aarl_agent::features::Features;
-use aarl_agent::formats::{Format, Framework};
-use aarl_agent::scene::Scene;
+use aarl_agent::argumentation::af::Grounded;
+use aarl_agent::argumentation::bitset;
+use aarl_agent::argumentation::features::Features;
+use aarl_agent::argumentation::formats::{Format, Framework};
+use aarl_agent::argumentation::scene::Scene;
 use aarl_agent::{ArgumentSet, Engine};
 use aarl_protocol::{ArgumentBits, TakerAction};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};

@@ -5,10 +5,11 @@
 //! `trajectory`: players move ≤ 5 m per decision, as in play. `_with_features` adds
 //! `Features::new` from the scene. bits18 shows the cost of a 4× larger table.
 
-use aarl_agent::features::Features;
-use aarl_agent::scene::Scene;
-use aarl_agent::shaping::{ArgumentationShaping, Shaping, ShapingContext};
-use aarl_agent::{Learner, LearnerConfig, state_vector};
+use aarl_agent::argumentation::features::Features;
+use aarl_agent::argumentation::scene::Scene;
+use aarl_agent::learning::shaping::{ArgumentationShaping, Shaping, ShapingContext};
+use aarl_agent::learning::state_vector;
+use aarl_agent::{Learner, LearnerConfig};
 use aarl_protocol::TakerAction;
 use criterion::{Criterion, criterion_group, criterion_main};
 use rand::{RngExt, SeedableRng};

@@ -1,34 +1,25 @@
-//! The aarl learning taker as a library: the argumentation engine (AF, VAF, SCAF/VSCAF,
-//! grounded extension, the potential of Eq. 1), the Takeaway argument set as data, and the
-//! independent SARSA(λ) learners with look-back advice. No I/O on the hot path; the
-//! `aarl-taker` binary and the in-process transport drive it.
+//! The aarl learning taker as a library, in two halves that the folders keep apart:
+//!
+//! - [`argumentation`]: the engine (AF, VAF, SCAF/VSCAF, grounded extension, the potential of
+//!   Eq. 1), the Takeaway argument set as data, the scene and features it reads, `aarl
+//!   explain` and the ICCMA/ASPARTIX file formats. It knows nothing of reinforcement learning.
+//! - [`learning`]: tile coding, the state vector of Table 1, SARSA(λ) with look-back advice,
+//!   the shaping potentials and checkpoints.
+//!
+//! On top: [`taker`] (one decision, observation to action message, for every transport),
+//! [`strategy`] (which halves a `--strategy` uses), [`run_file`] and [`process`] (the
+//! `aarl-taker` process over iceoryx2). No I/O on the decision path.
 
-pub mod af;
-pub mod argset;
-pub mod arguments;
-pub mod bitset;
-pub mod checkpoint;
-pub mod engine;
-pub mod explain;
-pub mod features;
-pub mod formats;
-pub mod learner_config;
-pub mod potential;
+pub mod argumentation;
+pub mod learning;
 pub mod process;
 pub mod run_file;
-pub mod sarsa;
-pub mod scaf;
-pub mod scene;
-pub mod shaping;
-pub mod state_vector;
 pub mod strategy;
 pub mod taker;
-pub mod tile_coding;
-pub mod vaf;
 
-pub use argset::{ArgSetError, ArgumentSet};
-pub use engine::{Decision, Engine, EngineError};
-pub use learner_config::LearnerConfig;
-pub use sarsa::{Learner, LearnerError};
+pub use argumentation::argset::{ArgSetError, ArgumentSet};
+pub use argumentation::engine::{Decision, Engine, EngineError};
+pub use learning::learner_config::LearnerConfig;
+pub use learning::sarsa::{Learner, LearnerError};
 pub use strategy::Strategy;
-pub use taker::{Exchange, Taker, TakerDecision, TakerSetup};
+pub use taker::{Exchange, Taker, TakerSetup};

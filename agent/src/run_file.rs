@@ -2,7 +2,7 @@
 //! the one source of truth for every process of a run; keys that belong to the server or the
 //! launcher are ignored here.
 
-use crate::shaping::ShapingConfig;
+use crate::learning::shaping::ShapingConfig;
 use crate::taker::{Exchange, TakerSetup};
 use crate::{ArgSetError, ArgumentSet, LearnerConfig, Strategy};
 use aarl_protocol::{RuntimeConfig, load_run_file};

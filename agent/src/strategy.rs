@@ -1,7 +1,9 @@
 //! The taker strategies of `--strategy` (interface.md): which ones learn, which need the
 //! argument exchange, and which potential function a learning one uses.
 
-use crate::shaping::{ArgumentationShaping, CombinedShaping, NoShaping, Shaping, ShapingConfig};
+use crate::learning::shaping::{
+    ArgumentationShaping, CombinedShaping, NoShaping, Shaping, ShapingConfig,
+};
 use serde::{Deserialize, Serialize};
 
 /// A taker strategy; names are the contract's (`aarl`, `sarsa`, `hand-coded`, `keepaway`,

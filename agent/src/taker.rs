@@ -5,10 +5,11 @@
 //! its teammates; [`Taker::decide`] takes the teammates' arguments, builds SCAF → VSCAF → AF⁻,
 //! takes the grounded extension, turns it into Φ and runs one SARSA(λ) step.
 
-use crate::features::Features;
-use crate::scene::Scene;
-use crate::shaping::{Shaping, ShapingConfig, ShapingContext, hand_coded_action};
-use crate::{ArgumentSet, Engine, Learner, LearnerConfig, Strategy, state_vector};
+use crate::argumentation::features::Features;
+use crate::argumentation::scene::Scene;
+use crate::learning::shaping::{Shaping, ShapingConfig, ShapingContext, hand_coded_action};
+use crate::learning::state_vector;
+use crate::{ArgumentSet, Engine, Learner, LearnerConfig, Strategy};
 use aarl_protocol::{ArgumentBits, MAX_TAKERS, Observation, TakerAction};
 use serde::{Deserialize, Serialize};
 
@@ -274,7 +275,7 @@ pub fn taker_seed(run_seed: u64, me: usize) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::shaping::ShapingConfig;
+    use crate::learning::shaping::ShapingConfig;
     use aarl_protocol::{Body, Header};
 
     fn observation(me: usize) -> Observation {

@@ -1,8 +1,8 @@
 //! A decision allocates nothing once the engine is built: checked with a counting allocator.
 
-use aarl_agent::bitset;
-use aarl_agent::features::Features;
-use aarl_agent::scene::Scene;
+use aarl_agent::argumentation::bitset;
+use aarl_agent::argumentation::features::Features;
+use aarl_agent::argumentation::scene::Scene;
 use aarl_agent::{ArgumentSet, Engine};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};

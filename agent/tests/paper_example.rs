@@ -9,7 +9,7 @@
 //! closest to K3 (3.2 m against 5.9 m).
 
 use aarl_agent::ArgumentSet;
-use aarl_agent::explain::{Explanation, Scenario};
+use aarl_agent::argumentation::explain::{Explanation, Scenario};
 
 const SCENARIO: &str = r#"{"keepers": [[12, 4], [0, 0], [12, 0]],
  "takers": [[7, 0.8], [11, 7]],
@@ -138,7 +138,7 @@ fn examples_2_and_3() {
 
 #[test]
 fn without_values_the_grounded_extension_is_empty() {
-    let valueless: String = aarl_agent::argset::BUILTIN_TOML
+    let valueless: String = aarl_agent::argumentation::argset::BUILTIN_TOML
         .lines()
         .filter(|l| {
             !l.starts_with("value") && !l.starts_with("tiers") && !l.starts_with("[values]")

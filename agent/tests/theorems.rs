@@ -1,9 +1,9 @@
 //! Proposition 1, Lemma 1 and Theorems 1 to 3 of the paper on random Takeaway states for
 //! N = 1 to 8 with the built-in argument set, through the public engine API.
 
-use aarl_agent::bitset;
-use aarl_agent::features::Features;
-use aarl_agent::scene::Scene;
+use aarl_agent::argumentation::bitset;
+use aarl_agent::argumentation::features::Features;
+use aarl_agent::argumentation::scene::Scene;
 use aarl_agent::{ArgumentSet, Engine};
 use aarl_protocol::{ArgumentBits, MAX_TAKERS};
 use proptest::prelude::*;

@@ -2,7 +2,7 @@
 //! [`Explanation`] says. Bad input exits 2 with `FILE:LINE: what is wrong`.
 
 use aarl_agent::ArgumentSet;
-use aarl_agent::explain::{Explanation, Scenario};
+use aarl_agent::argumentation::explain::{Explanation, Scenario};
 use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;

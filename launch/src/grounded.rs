@@ -3,8 +3,8 @@
 //! -a ARG`). Parsing and solving live in the agent library; malformed input exits 2 with
 //! `FILE:LINE: what is wrong`.
 
-use aarl_agent::af::{Grounded, Label};
-use aarl_agent::formats::{Format, Framework};
+use aarl_agent::argumentation::af::{Grounded, Label};
+use aarl_agent::argumentation::formats::{Format, Framework};
 use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -54,7 +54,11 @@ fn explain_prints_the_contract_json_and_dot() {
     assert!(stdout(&o).starts_with("digraph") && stdout(&o).contains("\"T1:TK\" -> \"T1:A(2)\";"));
 
     // The shipped argument set, copied, gives the same answer through --args.
-    let set = file(dir.path(), "set.toml", aarl_agent::argset::BUILTIN_TOML);
+    let set = file(
+        dir.path(),
+        "set.toml",
+        aarl_agent::argumentation::argset::BUILTIN_TOML,
+    );
     let o2 = aarl(&[
         "explain",
         scenario.to_str().unwrap(),
@@ -97,7 +101,8 @@ fn explain_bad_input_exits_2_with_file_and_line() {
     let set = file(
         dir.path(),
         "set.toml",
-        &aarl_agent::argset::BUILTIN_TOML.replace("\"keeper_far\"", "\"keeper_faraway\""),
+        &aarl_agent::argumentation::argset::BUILTIN_TOML
+            .replace("\"keeper_far\"", "\"keeper_faraway\""),
     );
     let o = aarl(&[
         "explain",
@@ -106,7 +111,7 @@ fn explain_bad_input_exits_2_with_file_and_line() {
         set.to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(2));
-    let line = aarl_agent::argset::BUILTIN_TOML
+    let line = aarl_agent::argumentation::argset::BUILTIN_TOML
         .lines()
         .position(|l| l.contains("premise = \"keeper_far\""))
         .unwrap()

@@ -3,7 +3,7 @@
 //! non-standalone path.
 
 use aarl_server::Profile;
-use aarl_server::standalone::{self, StandaloneOptions};
+use aarl_server::run::standalone::{self, StandaloneOptions};
 use clap::Parser;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -64,7 +64,7 @@ fn serve(config: &std::path::Path, run_id: u64, out: &std::path::Path) -> ExitCo
             return ExitCode::from(1);
         }
     }
-    match aarl_server::serve::serve(config, run_id, out, &stop) {
+    match aarl_server::run::serve::serve(config, run_id, out, &stop) {
         Ok(stats) => {
             let s = stats.session;
             tracing::info!(

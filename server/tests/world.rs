@@ -2,9 +2,9 @@
 //! observations, macro actions, and invariants under arbitrary commands.
 
 use aarl_protocol::{DECISION_PERIOD, EndReason, Observation, TakerAction};
-use aarl_server::commands::Command;
-use aarl_server::geom::{V2, v2};
-use aarl_server::standalone::{self, StandaloneOptions};
+use aarl_server::run::standalone::{self, StandaloneOptions};
+use aarl_server::sim::commands::Command;
+use aarl_server::sim::geom::{V2, v2};
 use aarl_server::{
     ActionError, ConfigError, ObservationMode, Profile, TakerControl, World, WorldConfig,
 };
@@ -260,7 +260,7 @@ fn mark_keeper_resolves_the_rank_at_the_decision_and_keeps_the_keeper() {
     world
         .set_taker_action(1, TakerAction::MarkKeeper(3))
         .unwrap();
-    use aarl_server::takers::Macro;
+    use aarl_server::sim::takers::Macro;
     assert_eq!(
         world.taker_macro(0),
         Some(Macro::MarkKeeper(2)),

@@ -2,7 +2,7 @@
 //! written to the run folder as `config.toml`, which every process of the run reads and which
 //! reproduces the run when given back to `aarl run --config`.
 
-use aarl_agent::shaping::ShapingConfig;
+use aarl_agent::learning::shaping::ShapingConfig;
 use aarl_agent::{Exchange, LearnerConfig, Strategy};
 use aarl_protocol::RuntimeConfig;
 use aarl_server::{ObservationMode, TakerControl, WorldConfig};
@@ -133,7 +133,7 @@ impl RunConfig {
     }
 
     pub fn cycles(&self) -> u64 {
-        ((self.hours * aarl_server::episodes::CYCLES_PER_HOUR as f64).round() as u64).max(1)
+        ((self.hours * aarl_server::run::episodes::CYCLES_PER_HOUR as f64).round() as u64).max(1)
     }
 
     pub fn to_toml(&self) -> anyhow::Result<String> {
@@ -193,7 +193,7 @@ mod tests {
         std::fs::write(&path, &text).unwrap();
         assert_eq!(RunConfig::from_file(&path).unwrap(), c);
         // The server and the takers read the same file with their own views.
-        let server = aarl_server::run_file::ServerRunFile::load(&path).unwrap();
+        let server = aarl_server::run::run_file::ServerRunFile::load(&path).unwrap();
         assert_eq!(server.world_config(0), c.world);
         let taker = aarl_agent::run_file::TakerRunFile::load(&path).unwrap();
         assert_eq!(taker.strategy, Strategy::Sarsa);

@@ -5,7 +5,7 @@
 use aarl_agent::Taker;
 use aarl_protocol::shm::ExchangeStats;
 use aarl_protocol::{ActionMsg, ArgumentBits, Header, MAX_TAKERS, Observation};
-use aarl_server::session::{LinkError, TakerLink};
+use aarl_server::run::session::{LinkError, TakerLink};
 
 #[derive(Debug)]
 pub struct InProcessLink {

@@ -1,0 +1,216 @@
+//! The run records of the user contract: `episodes.csv` rows as episodes end, and the
+//! `summary.json` fields that apply to a run of the server on its own.
+
+use crate::sim::world::EpisodeRecord;
+use aarl_protocol::EndReason;
+use serde::{Deserialize, Serialize};
+use std::io::{self, Write};
+use std::path::Path;
+
+pub const HEADER: &str = "episode,start_cycle,end_cycle,duration_cycles,end_reason";
+
+/// Cycles per simulated hour.
+pub const CYCLES_PER_HOUR: u64 = 36_000;
+
+/// Writes `episodes.csv`: the header at creation, then one flushed row per episode.
+#[derive(Debug)]
+pub struct EpisodeWriter<W: Write> {
+    out: W,
+}
+
+impl<W: Write> EpisodeWriter<W> {
+    pub fn new(mut out: W) -> io::Result<Self> {
+        writeln!(out, "{HEADER}")?;
+        out.flush()?;
+        Ok(EpisodeWriter { out })
+    }
+
+    pub fn write(&mut self, r: &EpisodeRecord) -> io::Result<()> {
+        writeln!(
+            self.out,
+            "{},{},{},{},{}",
+            r.episode,
+            r.start_cycle,
+            r.end_cycle,
+            r.duration_cycles,
+            r.reason.as_str()
+        )?;
+        self.out.flush()
+    }
+
+    pub fn into_inner(self) -> W {
+        self.out
+    }
+}
+
+/// How many episodes ended each way.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct EndCounts {
+    pub taken: u64,
+    pub out: u64,
+    pub timeout: u64,
+}
+
+/// Running episode statistics of a run whose length is known in advance.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EpisodeStats {
+    total_cycles: u64,
+    episodes: u64,
+    duration_sum: u64,
+    final_episodes: u64,
+    final_duration_sum: u64,
+    ends: EndCounts,
+}
+
+impl EpisodeStats {
+    /// Statistics for a run of `total_cycles`; "final" means ending in its last 10 %.
+    pub fn new(total_cycles: u64) -> EpisodeStats {
+        EpisodeStats {
+            total_cycles,
+            ..EpisodeStats::default()
+        }
+    }
+
+    pub fn add(&mut self, r: &EpisodeRecord) {
+        self.episodes += 1;
+        self.duration_sum += r.duration_cycles;
+        // end_cycle in the last 10 %: 10·end > 9·total, in integers.
+        if r.end_cycle * 10 > self.total_cycles * 9 {
+            self.final_episodes += 1;
+            self.final_duration_sum += r.duration_cycles;
+        }
+        match r.reason {
+            EndReason::Taken => self.ends.taken += 1,
+            EndReason::Out => self.ends.out += 1,
+            EndReason::Timeout => self.ends.timeout += 1,
+        }
+    }
+
+    pub fn episodes(&self) -> u64 {
+        self.episodes
+    }
+
+    /// Mean episode duration in seconds (0 without episodes).
+    pub fn mean_seconds(&self) -> f64 {
+        seconds(self.duration_sum, self.episodes)
+    }
+
+    /// Mean over the episodes that ended in the last 10 % of the run.
+    pub fn final_mean_seconds(&self) -> f64 {
+        seconds(self.final_duration_sum, self.final_episodes)
+    }
+
+    pub fn ends(&self) -> EndCounts {
+        self.ends
+    }
+}
+
+fn seconds(cycles: u64, episodes: u64) -> f64 {
+    if episodes == 0 {
+        0.0
+    } else {
+        cycles as f64 / episodes as f64 / 10.0
+    }
+}
+
+/// `summary.json` of a standalone run (the contract's fields that need takers are absent).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    pub takers: usize,
+    pub strategy: String,
+    pub transport: String,
+    pub observation: String,
+    pub seed: u64,
+    pub simulated_hours: f64,
+    pub cycles: u64,
+    pub episodes: u64,
+    pub mean_episode_seconds: f64,
+    pub final_mean_episode_seconds: f64,
+    pub wall_seconds: f64,
+    pub cycles_per_second: f64,
+    pub field: f64,
+    pub profile: String,
+    pub noiseless: bool,
+    pub hold_distance: f64,
+    pub episode_timeout: Option<u64>,
+    pub end_reasons: EndCounts,
+}
+
+/// Writes `value` as pretty JSON to `path` atomically: a temporary file in the same folder,
+/// then a rename.
+pub fn write_json_atomic<T: Serialize>(path: &Path, value: &T) -> io::Result<()> {
+    let name = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .unwrap_or("summary.json");
+    let tmp = path.with_file_name(format!(".{name}.tmp"));
+    {
+        let mut f = std::fs::File::create(&tmp)?;
+        serde_json::to_writer_pretty(&mut f, value).map_err(io::Error::other)?;
+        f.write_all(b"\n")?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rec(episode: u64, start: u64, end: u64, reason: EndReason) -> EpisodeRecord {
+        EpisodeRecord {
+            episode,
+            start_cycle: start,
+            end_cycle: end,
+            duration_cycles: end - start,
+            reason,
+        }
+    }
+
+    #[test]
+    fn rows_follow_the_contract_header() {
+        let mut w = EpisodeWriter::new(Vec::new()).unwrap();
+        w.write(&rec(0, 0, 131, EndReason::Taken)).unwrap();
+        w.write(&rec(1, 131, 170, EndReason::Out)).unwrap();
+        let text = String::from_utf8(w.into_inner()).unwrap();
+        assert_eq!(
+            text,
+            "episode,start_cycle,end_cycle,duration_cycles,end_reason\n0,0,131,131,taken\n1,131,170,39,out\n"
+        );
+    }
+
+    #[test]
+    fn final_mean_uses_the_last_tenth_of_simulated_time() {
+        let mut s = EpisodeStats::new(1000);
+        s.add(&rec(0, 0, 800, EndReason::Out));
+        s.add(&rec(1, 800, 900, EndReason::Taken));
+        s.add(&rec(2, 900, 950, EndReason::Taken));
+        assert_eq!(s.episodes(), 3);
+        assert!((s.mean_seconds() - 95.0 / 3.0).abs() < 1e-9);
+        assert!((s.final_mean_seconds() - 5.0).abs() < 1e-9);
+        assert_eq!(
+            s.ends(),
+            EndCounts {
+                taken: 2,
+                out: 1,
+                timeout: 0
+            }
+        );
+    }
+
+    #[test]
+    fn summary_is_replaced_atomically() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("summary.json");
+        write_json_atomic(&path, &serde_json::json!({"a": 1})).unwrap();
+        write_json_atomic(&path, &serde_json::json!({"a": 2})).unwrap();
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        assert_eq!(v["a"], 2);
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            1,
+            "no temporary file left"
+        );
+    }
+}

@@ -1,0 +1,68 @@
+//! The part of a run's `config.toml` (written by `aarl run`) that the server reads. The file
+//! is the one source of truth for every process of a run; unknown keys belong to the takers or
+//! the launcher and are ignored here.
+
+use crate::run::episodes::CYCLES_PER_HOUR;
+use crate::sim::config::{ObservationMode, TakerControl, WorldConfig};
+use aarl_protocol::{RunFileError, RuntimeConfig, load_run_file};
+use serde::Deserialize;
+use std::path::Path;
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(default)]
+pub struct ServerRunFile {
+    pub takers: usize,
+    pub strategy: String,
+    pub hours: f64,
+    pub seed: u64,
+    pub realtime: bool,
+    pub field: f64,
+    pub observation: ObservationMode,
+    pub world: WorldConfig,
+    pub runtime: RuntimeConfig,
+}
+
+impl Default for ServerRunFile {
+    fn default() -> Self {
+        let world = WorldConfig::default();
+        ServerRunFile {
+            takers: world.takers,
+            strategy: "aarl".into(),
+            hours: 1.0,
+            seed: 0,
+            realtime: false,
+            field: world.field,
+            observation: world.observation,
+            world,
+            runtime: RuntimeConfig::default(),
+        }
+    }
+}
+
+impl ServerRunFile {
+    pub fn load(path: &Path) -> Result<ServerRunFile, RunFileError> {
+        load_run_file(path)
+    }
+
+    /// The world of this run: the `[world]` table with the top-level keys applied (they are
+    /// what users set; the table holds the rest).
+    pub fn world_config(&self, run_id: u64) -> WorldConfig {
+        WorldConfig {
+            takers: self.takers,
+            field: self.field,
+            observation: self.observation,
+            taker_control: if self.strategy == "keepaway" {
+                TakerControl::Keepaway
+            } else {
+                TakerControl::Learning
+            },
+            run_id,
+            ..self.world.clone()
+        }
+    }
+
+    /// Cycles to simulate (at least one).
+    pub fn cycles(&self) -> u64 {
+        ((self.hours * CYCLES_PER_HOUR as f64).round() as u64).max(1)
+    }
+}

@@ -1,0 +1,122 @@
+//! Running the server on its own with the keepaway hand-coded takers, recording the run as
+//! the contract says (`episodes.csv` as episodes end, `summary.json` atomically at the end).
+
+use crate::run::episodes::{
+    CYCLES_PER_HOUR, EpisodeStats, EpisodeWriter, Summary, write_json_atomic,
+};
+use crate::sim::config::{ConfigError, ObservationMode, TakerControl, WorldConfig};
+use crate::sim::params::Profile;
+use crate::sim::world::World;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// What a standalone run is asked to do.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StandaloneOptions {
+    pub takers: usize,
+    /// Simulated hours (36,000 cycles each).
+    pub hours: f64,
+    pub seed: u64,
+    pub out: PathBuf,
+    pub field: f64,
+    pub noiseless: bool,
+    pub profile: Profile,
+    pub hold_distance: f64,
+    pub episode_timeout: Option<u64>,
+}
+
+impl StandaloneOptions {
+    /// The world configuration of this run.
+    pub fn world_config(&self) -> WorldConfig {
+        WorldConfig {
+            takers: self.takers,
+            field: self.field,
+            profile: self.profile,
+            noiseless: self.noiseless,
+            hold_distance: self.hold_distance,
+            episode_timeout: self.episode_timeout,
+            taker_control: TakerControl::Keepaway,
+            observation: ObservationMode::Exact,
+            ..WorldConfig::default()
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum StandaloneError {
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    #[error("hours = {0}: the run length must be a positive number of simulated hours")]
+    Hours(f64),
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+}
+
+impl StandaloneError {
+    /// Whether the error is the user's input (exit code 2) rather than a failure of the run.
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            StandaloneError::Config(_) | StandaloneError::Hours(_) => true,
+            StandaloneError::Io { .. } => false,
+        }
+    }
+}
+
+fn io_at(path: &Path) -> impl FnOnce(std::io::Error) -> StandaloneError + '_ {
+    move |source| StandaloneError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Runs `opts.hours` simulated hours and writes the run folder; returns the summary.
+pub fn run(opts: &StandaloneOptions) -> Result<Summary, StandaloneError> {
+    if !opts.hours.is_finite() || opts.hours <= 0.0 {
+        return Err(StandaloneError::Hours(opts.hours));
+    }
+    let total = ((opts.hours * CYCLES_PER_HOUR as f64).round() as u64).max(1);
+    let config = opts.world_config();
+    let mut world = World::new(&config, opts.seed)?;
+    std::fs::create_dir_all(&opts.out).map_err(io_at(&opts.out))?;
+    let csv_path = opts.out.join("episodes.csv");
+    let file = std::fs::File::create(&csv_path).map_err(io_at(&csv_path))?;
+    let mut csv = EpisodeWriter::new(BufWriter::new(file)).map_err(io_at(&csv_path))?;
+    let mut stats = EpisodeStats::new(total);
+
+    let started = Instant::now();
+    for _ in 0..total {
+        if let Some(record) = world.step() {
+            stats.add(&record);
+            csv.write(&record).map_err(io_at(&csv_path))?;
+        }
+    }
+    let wall = started.elapsed().as_secs_f64();
+
+    let summary = Summary {
+        takers: opts.takers,
+        strategy: "keepaway".into(),
+        transport: "standalone".into(),
+        observation: config.observation.as_str().into(),
+        seed: opts.seed,
+        simulated_hours: total as f64 / CYCLES_PER_HOUR as f64,
+        cycles: total,
+        episodes: stats.episodes(),
+        mean_episode_seconds: stats.mean_seconds(),
+        final_mean_episode_seconds: stats.final_mean_seconds(),
+        wall_seconds: wall,
+        cycles_per_second: if wall > 0.0 { total as f64 / wall } else { 0.0 },
+        field: opts.field,
+        profile: opts.profile.as_str().into(),
+        noiseless: opts.noiseless,
+        hold_distance: opts.hold_distance,
+        episode_timeout: opts.episode_timeout,
+        end_reasons: stats.ends(),
+    };
+    let summary_path = opts.out.join("summary.json");
+    write_json_atomic(&summary_path, &summary).map_err(io_at(&summary_path))?;
+    Ok(summary)
+}

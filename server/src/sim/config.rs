@@ -1,0 +1,120 @@
+//! What a simulation run is set up with, and why a setup can be refused.
+
+use crate::sim::params::Profile;
+use aarl_protocol::MAX_TAKERS;
+use serde::{Deserialize, Serialize};
+
+/// Who decides what the takers do.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TakerControl {
+    /// Macro actions come from outside through [`crate::World::set_taker_action`].
+    #[default]
+    Learning,
+    /// The keepaway framework's hand-coded takers run inside the simulation.
+    Keepaway,
+}
+
+/// What an observation shows (spec §7.7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ObservationMode {
+    /// The full, noise-free state (the paper's assumption).
+    #[default]
+    Exact,
+    /// rcssserver-style distance and direction quantisation relative to each observer.
+    Quantized,
+}
+
+impl ObservationMode {
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            ObservationMode::Exact => "exact",
+            ObservationMode::Quantized => "quantized",
+        }
+    }
+}
+
+/// The setup of one simulation. Every field has the default of spec §7 / §8.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct WorldConfig {
+    /// N of N-Takeaway (N takers against N+1 keepers), 1 to 8.
+    pub takers: usize,
+    /// Side of the square region in metres.
+    pub field: f64,
+    pub profile: Profile,
+    /// Zero every random term of the physics.
+    pub noiseless: bool,
+    /// A keeper with the ball holds while no taker is nearer than this (5 m in keepaway-0.6,
+    /// 10 m in the Takeaway fork).
+    pub hold_distance: f64,
+    /// Optional episode time limit in cycles (off in the server).
+    pub episode_timeout: Option<u64>,
+    pub taker_control: TakerControl,
+    pub observation: ObservationMode,
+    /// TackleBall tackles when the tackle can succeed, instead of only intercepting.
+    pub tackle_ball_uses_tackle: bool,
+    /// Stamped on every observation header.
+    pub run_id: u64,
+}
+
+impl Default for WorldConfig {
+    fn default() -> Self {
+        WorldConfig {
+            takers: 2,
+            field: 40.0,
+            profile: Profile::V15Takeaway,
+            noiseless: false,
+            hold_distance: 5.0,
+            episode_timeout: None,
+            taker_control: TakerControl::Learning,
+            observation: ObservationMode::Exact,
+            tackle_ball_uses_tackle: false,
+            run_id: 0,
+        }
+    }
+}
+
+/// A configuration the simulation cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ConfigError {
+    #[error("takers = {0}: N-Takeaway supports 1 to {MAX_TAKERS} takers")]
+    Takers(usize),
+    #[error("field = {0} m: the region must be a finite size of at least {MIN_FIELD} m")]
+    Field(f64),
+    #[error("hold_distance = {0} m: must be finite and not negative")]
+    HoldDistance(f64),
+    #[error("episode_timeout = 0: a time limit must be at least one cycle")]
+    Timeout,
+}
+
+/// Smallest region: the reset puts the ball 4 m from a corner and keepers up to 3 m in.
+pub const MIN_FIELD: f64 = 10.0;
+
+impl WorldConfig {
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if self.takers == 0 || self.takers > MAX_TAKERS {
+            return Err(ConfigError::Takers(self.takers));
+        }
+        if !self.field.is_finite() || self.field < MIN_FIELD {
+            return Err(ConfigError::Field(self.field));
+        }
+        if !self.hold_distance.is_finite() || self.hold_distance < 0.0 {
+            return Err(ConfigError::HoldDistance(self.hold_distance));
+        }
+        if self.episode_timeout == Some(0) {
+            return Err(ConfigError::Timeout);
+        }
+        Ok(())
+    }
+}
+
+/// A macro action the world cannot take.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum ActionError {
+    #[error("taker {taker} does not exist in {takers}-Takeaway (0-based index)")]
+    Taker { taker: usize, takers: usize },
+    #[error("MarkKeeper({rank}) is not an action of {takers}-Takeaway (ranks 2..={max})", max = takers + 1)]
+    Rank { rank: u8, takers: usize },
+}

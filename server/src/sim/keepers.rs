@@ -1,0 +1,208 @@
+//! The keepaway framework's hand-coded keepers (`KeepawayPlayer::keeper`, the hand-coded
+//! policy of Stone, Sutton & Kuhlmann 2005; spec §2.3, §7.8), run every cycle for each keeper.
+
+use crate::sim::commands::Command;
+use crate::sim::geom::{V2, angle_at, v2};
+use crate::sim::params::Params;
+use crate::sim::physics::{Ball, Player};
+use crate::sim::prediction::{GRID, Predictions, WHEN_TO_TURN_DEG, sort_by_key};
+use crate::sim::skills;
+use aarl_protocol::MAX_KEEPERS;
+use serde::{Deserialize, Serialize};
+
+/// End speed of a normal pass (`PlayerSettings::dPassEndSpeed`).
+pub const PASS_END_SPEED: f64 = 1.2;
+/// Score of holding in the hand-coded policy (α of the AB'05 article).
+pub const HOLD_SCORE: f64 = 90.0;
+/// Weight of the nearest-taker distance against the angle (β).
+pub const DIST_WEIGHT: f64 = 4.0;
+/// Within this distance of its get-open point a keeper only turns to the ball.
+pub const GET_OPEN_BUFFER: f64 = 1.5;
+/// The point a holding keeper turns its body to: the opponent goal of the full pitch
+/// (`getPosOpponentGoal`), i.e. a fixed direction.
+pub const KEEPER_FACE: V2 = V2::new(52.5, 0.0);
+
+/// What a keeper remembers between cycles: the pass it started, so a multi-kick pass is
+/// carried through (`WM->getLastAction()` of the framework).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct KeeperMemory {
+    /// Keeper id the last pass went to and the cycle of that kick.
+    pub pass: Option<(usize, u64)>,
+}
+
+/// The state a keeper decision reads.
+#[derive(Debug, Clone, Copy)]
+pub struct KeeperView<'a> {
+    pub p: &'a Params,
+    pub ball: &'a Ball,
+    pub keepers: &'a [Player],
+    pub takers: &'a [Player],
+    pub pred: &'a Predictions,
+    pub hold_distance: f64,
+    pub cycle: u64,
+}
+
+/// The hand-coded hold-or-pass choice: `None` to hold, `Some(i)` to pass to the i-th closest
+/// teammate of the holder (`HandCodedAgent::handCoded` on the keeper state variables).
+pub fn hand_coded_choice(v: &KeeperView<'_>) -> Option<usize> {
+    let nk = v.keepers.len();
+    let holder = v.pred.keepers_by_ball[0];
+    let hp = v.keepers[holder].pos;
+    let mut by_holder = [0usize; MAX_KEEPERS];
+    sort_by_key(&mut by_holder[..nk], |k| {
+        (v.keepers[k].pos - hp).norm_squared()
+    });
+    let nearest_taker = v
+        .takers
+        .iter()
+        .map(|t| (t.pos - hp).norm())
+        .fold(f64::INFINITY, f64::min);
+    if nearest_taker > v.hold_distance {
+        return None;
+    }
+    let mut best = (0, HOLD_SCORE);
+    for (i, &k) in by_holder[..nk].iter().enumerate().skip(1) {
+        let kp = v.keepers[k].pos;
+        let dist = v
+            .takers
+            .iter()
+            .map(|t| (t.pos - kp).norm())
+            .fold(f64::INFINITY, f64::min);
+        let ang = v
+            .takers
+            .iter()
+            .map(|t| angle_at(hp, kp, t.pos).to_degrees())
+            .fold(f64::INFINITY, f64::min);
+        let score = DIST_WEIGHT * dist + ang;
+        if score > best.1 {
+            best = (i, score);
+        }
+    }
+    (best.0 > 0).then_some(best.0)
+}
+
+/// One keeper's command for this cycle.
+pub fn decide(v: &KeeperView<'_>, k: usize, memory: &mut KeeperMemory) -> Command {
+    let p = v.p;
+    let me = &v.keepers[k];
+    if (v.ball.pos - me.pos).norm() < p.kickable_area() {
+        return with_ball(v, k, memory);
+    }
+    if v.pred.fastest_keeper == k {
+        return skills::intercept(
+            p,
+            me,
+            v.pred,
+            v.pred.keeper_cycles[k],
+            v.pred.fastest_taker_cycles,
+        );
+    }
+    get_open(v, k)
+}
+
+fn with_ball(v: &KeeperView<'_>, k: usize, memory: &mut KeeperMemory) -> Command {
+    let p = v.p;
+    let me = &v.keepers[k];
+    let target = match memory.pass {
+        Some((to, at)) if at + 1 == v.cycle => Some(to),
+        _ => hand_coded_choice(v).map(|i| {
+            let mut by_me = [0usize; MAX_KEEPERS];
+            let nk = v.keepers.len();
+            sort_by_key(&mut by_me[..nk], |j| {
+                (v.keepers[j].pos - me.pos).norm_squared()
+            });
+            by_me[i]
+        }),
+    };
+    match target {
+        Some(to) => {
+            memory.pass = Some((to, v.cycle));
+            skills::kick_to(p, me, v.ball, v.takers, v.keepers[to].pos, PASS_END_SPEED)
+        }
+        None => {
+            memory.pass = None;
+            skills::hold_ball(p, me, v.ball, v.takers, 0.7, KEEPER_FACE)
+        }
+    }
+}
+
+/// `keeperSupport` → `getOpenForPassFromInRectangle`: the least congested grid point that no
+/// taker blocks from where the fastest keeper will receive the ball.
+fn get_open(v: &KeeperView<'_>, k: usize) -> Command {
+    let p = v.p;
+    let me = &v.keepers[k];
+    let mut best: Option<(V2, f64)> = None;
+    for g in 0..GRID {
+        if !v.pred.grid_open[g] {
+            continue;
+        }
+        let point = v.pred.grid[g];
+        let congestion = v.pred.grid_congestion[g] - v.pred.grid_keeper_term[g][k];
+        if best.is_none_or(|(_, c)| congestion < c) {
+            best = Some((point, congestion));
+        }
+    }
+    let point = best.map_or(v2(0.0, 0.0), |(pt, _)| pt);
+    if (me.pos - point).norm() < GET_OPEN_BUFFER {
+        skills::turn_body_to_point(p, me, v.ball.pos, 1)
+    } else {
+        skills::move_to_pos(p, me, point, WHEN_TO_TURN_DEG, 0.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn view<'a>(
+        p: &'a Params,
+        ball: &'a Ball,
+        keepers: &'a [Player],
+        takers: &'a [Player],
+        pred: &'a mut Predictions,
+    ) -> KeeperView<'a> {
+        pred.update(p, 40.0, ball, keepers, takers);
+        KeeperView {
+            p,
+            ball,
+            keepers,
+            takers,
+            pred,
+            hold_distance: 5.0,
+            cycle: 10,
+        }
+    }
+
+    fn at(x: f64, y: f64) -> Player {
+        Player {
+            pos: v2(x, y),
+            ..Player::default()
+        }
+    }
+
+    #[test]
+    fn holds_when_no_taker_is_near_and_passes_to_the_open_teammate_under_pressure() {
+        let p = Params::v15().noiseless();
+        let ball = Ball {
+            pos: v2(0.8, 0.0),
+            ..Ball::default()
+        };
+        let keepers = [at(0.0, 0.0), at(10.0, 0.0), at(0.0, 10.0)];
+        let far = [at(-10.0, -10.0), at(-12.0, -10.0)];
+        let mut pred = Predictions::default();
+        assert_eq!(
+            hand_coded_choice(&view(&p, &ball, &keepers, &far, &mut pred)),
+            None
+        );
+
+        // A taker presses the holder and another covers keeper 1: pass to keeper 2 (the
+        // second closest to the holder, rank 2).
+        let near = [at(2.0, -2.0), at(8.0, 0.0)];
+        let mut pred = Predictions::default();
+        let v = view(&p, &ball, &keepers, &near, &mut pred);
+        assert_eq!(hand_coded_choice(&v), Some(2));
+        let mut memory = KeeperMemory::default();
+        assert!(matches!(decide(&v, 0, &mut memory), Command::Kick { .. }));
+        assert_eq!(memory.pass, Some((2, 10)));
+    }
+}

@@ -1,0 +1,174 @@
+//! Takers: the keepaway framework's hand-coded takers (`KeepawayPlayer::taker`, spec §2.4)
+//! and the execution of a learning taker's macro action (spec §3.2, §7.9).
+
+use crate::sim::commands::{Command, tackle_fail_probability};
+use crate::sim::geom::{V2, in_cone};
+use crate::sim::params::Params;
+use crate::sim::physics::{Ball, Player};
+use crate::sim::prediction::{CONE_WIDTH, Predictions};
+use crate::sim::skills;
+use serde::{Deserialize, Serialize};
+
+/// The point a holding taker turns its body to: the goal it attacks, seen in its own
+/// (mirrored) frame by the framework, i.e. the left end of the pitch.
+pub const TAKER_FACE: V2 = V2::new(-52.5, 0.0);
+
+/// The state a taker decision reads.
+#[derive(Debug, Clone, Copy)]
+pub struct TakerView<'a> {
+    pub p: &'a Params,
+    pub ball: &'a Ball,
+    pub keepers: &'a [Player],
+    pub takers: &'a [Player],
+    pub pred: &'a Predictions,
+}
+
+/// A learning taker's macro action with its target resolved at the decision.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Macro {
+    #[default]
+    TackleBall,
+    /// Mark the keeper with this id (resolved from the rank `p` at the decision).
+    MarkKeeper(usize),
+}
+
+/// Whether taker `t` has the ball kickable and is the closest taker to it: then it keeps
+/// the ball with `holdBall(0.3)` instead of following its policy.
+fn holds(v: &TakerView<'_>, t: usize) -> bool {
+    (v.ball.pos - v.takers[t].pos).norm() < v.p.kickable_area() && v.pred.takers_by_ball[0] == t
+}
+
+fn hold(v: &TakerView<'_>, t: usize) -> Command {
+    skills::hold_ball(v.p, &v.takers[t], v.ball, v.keepers, 0.3, TAKER_FACE)
+}
+
+/// `markMostOpenOpponent(withBall)`: the keeper with the fewest takers in the pass cone
+/// from `with_ball` (first in id order on ties; the ball holder itself counts, a quirk of
+/// the framework kept here).
+pub fn most_open_keeper(v: &TakerView<'_>, with_ball: usize) -> usize {
+    let from = v.keepers[with_ball].pos;
+    let mut best = (with_ball, usize::MAX);
+    for (k, keeper) in v.keepers.iter().enumerate() {
+        let n = v
+            .takers
+            .iter()
+            .filter(|t| in_cone(CONE_WIDTH, from, keeper.pos, t.pos))
+            .count();
+        if n < best.1 {
+            best = (k, n);
+        }
+    }
+    best.0
+}
+
+/// The framework's hand-coded taker: keep the ball if I have it; the two closest chase (with
+/// more than two takers the rest mark the most open keeper); don't disturb a teammate who
+/// has the ball.
+pub fn keepaway(v: &TakerView<'_>, t: usize) -> Command {
+    let p = v.p;
+    let me = &v.takers[t];
+    if holds(v, t) {
+        return hold(v, t);
+    }
+    let n = v.takers.len();
+    if n > 2 && v.pred.takers_by_ball[0] != t && v.pred.takers_by_ball[1] != t {
+        let k = most_open_keeper(v, v.pred.fastest_keeper);
+        return skills::mark(p, me, v.keepers[k].pos, v.ball.pos);
+    }
+    // The closest player to the ball, if a teammate within kickable distance: just face it.
+    let ka = p.kickable_area();
+    let closest_keeper = v
+        .keepers
+        .iter()
+        .map(|k| (k.pos - v.ball.pos).norm())
+        .fold(f64::INFINITY, f64::min);
+    let other = v.pred.takers_by_ball[0];
+    let other_dist = (v.takers[other].pos - v.ball.pos).norm();
+    if other != t && other_dist < ka && other_dist <= closest_keeper {
+        return skills::turn_body_to_point(p, me, v.pred.ball_at(1), 1);
+    }
+    skills::intercept(
+        p,
+        me,
+        v.pred,
+        v.pred.taker_cycles[t],
+        v.pred.fastest_keeper_cycles(),
+    )
+}
+
+/// A learning taker executing its macro action this cycle, with the holdBall override.
+/// With `use_tackle`, TackleBall tackles when the tackle could succeed.
+pub fn learning(v: &TakerView<'_>, t: usize, action: Macro, use_tackle: bool) -> Command {
+    let p = v.p;
+    let me = &v.takers[t];
+    if holds(v, t) {
+        return hold(v, t);
+    }
+    match action {
+        Macro::TackleBall => {
+            if use_tackle && tackle_fail_probability(p, me, v.ball.pos) < 1.0 {
+                Command::Tackle { arg: 0.0 }
+            } else {
+                skills::intercept(
+                    p,
+                    me,
+                    v.pred,
+                    v.pred.taker_cycles[t],
+                    v.pred.fastest_keeper_cycles(),
+                )
+            }
+        }
+        Macro::MarkKeeper(k) => skills::mark(p, me, v.keepers[k].pos, v.ball.pos),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::geom::v2;
+
+    fn at(x: f64, y: f64) -> Player {
+        Player {
+            pos: v2(x, y),
+            ..Player::default()
+        }
+    }
+
+    #[test]
+    fn the_third_taker_marks_and_the_two_closest_chase() {
+        let p = Params::v15().noiseless();
+        let ball = Ball {
+            pos: v2(0.8, 0.0),
+            ..Ball::default()
+        };
+        let keepers = [at(0.0, 0.0), at(10.0, 0.0), at(0.0, 10.0), at(-10.0, 0.0)];
+        // Takers 0 and 1 near the ball, taker 2 far; taker 0 blocks the lane to keeper 1.
+        let takers = [at(5.0, 0.5), at(3.0, -3.0), at(-15.0, -15.0)];
+        let mut pred = Predictions::default();
+        pred.update(&p, 40.0, &ball, &keepers, &takers);
+        let v = TakerView {
+            p: &p,
+            ball: &ball,
+            keepers: &keepers,
+            takers: &takers,
+            pred: &pred,
+        };
+        assert_eq!(pred.fastest_keeper, 0);
+        // Keeper 0 holds the ball: its own "cone" is empty, and it is first in id order.
+        assert_eq!(most_open_keeper(&v, 0), 0);
+        assert_eq!(
+            keepaway(&v, 2),
+            skills::mark(&p, &takers[2], keepers[0].pos, ball.pos)
+        );
+        assert_eq!(
+            keepaway(&v, 1),
+            skills::intercept(
+                &p,
+                &takers[1],
+                &pred,
+                pred.taker_cycles[1],
+                pred.fastest_keeper_cycles()
+            )
+        );
+    }
+}

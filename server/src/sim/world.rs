@@ -1,0 +1,450 @@
+//! The whole simulation state in one serialisable value, stepped one 100 ms cycle at a time in
+//! the strict order of spec §7.2: every player decides from the same start-of-cycle state;
+//! commands are applied in id order (keepers, then takers); ball and players accelerate,
+//! clip, get noise, move and decay; overlaps are resolved; the referee checks; tackle freezes
+//! count down; the cycle counter advances.
+
+use crate::sim::commands::{self, Command};
+use crate::sim::config::{ActionError, ConfigError, ObservationMode, TakerControl, WorldConfig};
+use crate::sim::geom::V2;
+use crate::sim::keepers::{self, KeeperMemory, KeeperView};
+use crate::sim::observe;
+use crate::sim::params::Params;
+use crate::sim::physics::{self, Ball, CollisionScratch, MAX_BODIES, Player};
+use crate::sim::prediction::{Predictions, sort_by_key};
+use crate::sim::referee::{self, Referee};
+use crate::sim::rng::Streams;
+use crate::sim::takers::{self, Macro, TakerView};
+use aarl_protocol::{
+    DECISION_PERIOD, EndReason, Header, MAX_KEEPERS, MAX_TAKERS, Observation, SERVER_SENDER,
+    TakerAction,
+};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// One finished episode, as a row of `episodes.csv`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct EpisodeRecord {
+    /// 0-based episode number.
+    pub episode: u64,
+    /// Run cycle of the reset that began it.
+    pub start_cycle: u64,
+    /// Run cycle after the step whose referee check ended it.
+    pub end_cycle: u64,
+    pub duration_cycles: u64,
+    pub reason: EndReason,
+}
+
+/// The simulation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct World {
+    config: WorldConfig,
+    params: Params,
+    ball: Ball,
+    keepers: [Player; MAX_KEEPERS],
+    takers: [Player; MAX_TAKERS],
+    memory: [KeeperMemory; MAX_KEEPERS],
+    macros: [Macro; MAX_TAKERS],
+    referee: Referee,
+    streams: Streams,
+    cycle: u64,
+    episode: u64,
+    episode_start: u64,
+    /// End code of the episode that ended at the previous step (0 if it did not).
+    last_end: u8,
+    #[serde(skip)]
+    pred: Predictions,
+    #[serde(skip)]
+    commands: [Command; MAX_KEEPERS + MAX_TAKERS],
+    #[serde(skip, default)]
+    scratch: CollisionScratchCell,
+}
+
+/// Collision scratch space; not part of the state.
+#[derive(Debug, Clone, Copy, Default)]
+struct CollisionScratchCell(CollisionScratch);
+
+impl PartialEq for CollisionScratchCell {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl World {
+    /// A world at the reset of its first episode, all randomness derived from `seed`.
+    pub fn new(config: &WorldConfig, seed: u64) -> Result<World, ConfigError> {
+        let params = Params::for_profile(config.profile);
+        let params = if config.noiseless {
+            params.noiseless()
+        } else {
+            params
+        };
+        World::with_params(config, params, seed)
+    }
+
+    /// Like [`World::new`] with explicit constants (the config's profile and noiseless flag
+    /// are then ignored).
+    pub fn with_params(
+        config: &WorldConfig,
+        params: Params,
+        seed: u64,
+    ) -> Result<World, ConfigError> {
+        config.validate()?;
+        let mut world = World {
+            config: config.clone(),
+            params,
+            ball: Ball::default(),
+            keepers: [Player::default(); MAX_KEEPERS],
+            takers: [Player {
+                body: PI,
+                ..Player::default()
+            }; MAX_TAKERS],
+            memory: [KeeperMemory::default(); MAX_KEEPERS],
+            macros: [Macro::TackleBall; MAX_TAKERS],
+            referee: Referee::default(),
+            streams: Streams::new(seed),
+            cycle: 0,
+            episode: 0,
+            episode_start: 0,
+            last_end: 0,
+            pred: Predictions::default(),
+            commands: [Command::None; MAX_KEEPERS + MAX_TAKERS],
+            scratch: CollisionScratchCell::default(),
+        };
+        world.reset();
+        Ok(world)
+    }
+
+    pub fn config(&self) -> &WorldConfig {
+        &self.config
+    }
+
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// N of N-Takeaway.
+    pub fn n(&self) -> usize {
+        self.config.takers
+    }
+
+    /// Cycles since the start of the run.
+    pub fn cycle(&self) -> u64 {
+        self.cycle
+    }
+
+    /// 0-based number of the current episode.
+    pub fn episode(&self) -> u64 {
+        self.episode
+    }
+
+    /// Cycles since the current episode's reset (0 on the reset cycle).
+    pub fn episode_cycle(&self) -> u64 {
+        self.cycle - self.episode_start
+    }
+
+    /// Whether the takers choose a new macro action this cycle: on the first cycle of every
+    /// episode and every [`DECISION_PERIOD`] cycles after.
+    pub fn decision_due(&self) -> bool {
+        self.episode_cycle().is_multiple_of(DECISION_PERIOD)
+    }
+
+    /// How the previous episode ended, on the first cycle of the next one.
+    pub fn just_ended(&self) -> Option<EndReason> {
+        EndReason::from_code(self.last_end)
+    }
+
+    pub fn ball(&self) -> &Ball {
+        &self.ball
+    }
+
+    pub fn keepers(&self) -> &[Player] {
+        &self.keepers[..self.n() + 1]
+    }
+
+    pub fn takers(&self) -> &[Player] {
+        &self.takers[..self.n()]
+    }
+
+    pub fn set_run_id(&mut self, run_id: u64) {
+        self.config.run_id = run_id;
+    }
+
+    /// Places the ball (at rest) and the players (at rest, bodies kept) where a test or a
+    /// scenario tool wants them; the episode goes on.
+    pub fn set_positions(&mut self, ball: V2, keepers: &[V2], takers: &[V2]) {
+        self.ball = Ball {
+            pos: ball,
+            ..Ball::default()
+        };
+        for (pl, &pos) in self.keepers.iter_mut().zip(keepers) {
+            *pl = Player {
+                pos,
+                body: pl.body,
+                ..Player::default()
+            };
+        }
+        for (pl, &pos) in self.takers.iter_mut().zip(takers) {
+            *pl = Player {
+                pos,
+                body: pl.body,
+                ..Player::default()
+            };
+        }
+    }
+
+    /// Sets taker `taker`'s macro action, resolving the rank `p` of `MarkKeeper(p)` to the
+    /// keeper that is `p`-th closest to the ball now; that keeper stays the target until the
+    /// next call. Meant for decision cycles ([`World::decision_due`]) in `Learning` mode.
+    pub fn set_taker_action(
+        &mut self,
+        taker: usize,
+        action: TakerAction,
+    ) -> Result<(), ActionError> {
+        let n = self.n();
+        if taker >= n {
+            return Err(ActionError::Taker { taker, takers: n });
+        }
+        self.macros[taker] = match action {
+            TakerAction::TackleBall => Macro::TackleBall,
+            TakerAction::MarkKeeper(rank) => {
+                if rank < 2 || rank as usize > n + 1 {
+                    return Err(ActionError::Rank { rank, takers: n });
+                }
+                let mut order = [0usize; MAX_KEEPERS];
+                let (keepers, ball) = (&self.keepers, self.ball.pos);
+                sort_by_key(&mut order[..n + 1], |k| {
+                    (keepers[k].pos - ball).norm_squared()
+                });
+                Macro::MarkKeeper(order[rank as usize - 1])
+            }
+        };
+        Ok(())
+    }
+
+    /// The commands applied at the last step: keepers in id order, then takers.
+    pub fn last_commands(&self) -> &[Command] {
+        &self.commands[..2 * self.n() + 1]
+    }
+
+    /// The keeper's memory of its last pass (for traces).
+    pub fn keeper_memory(&self, keeper: usize) -> Option<KeeperMemory> {
+        (keeper <= self.n()).then(|| self.memory[keeper])
+    }
+
+    /// The macro action taker `taker` is executing (keeper ids, not ranks).
+    pub fn taker_macro(&self, taker: usize) -> Option<Macro> {
+        (taker < self.n()).then(|| self.macros[taker])
+    }
+
+    /// Fills `out` with what taker `taker` observes now (a taker index out of range leaves
+    /// `out` untouched).
+    pub fn observe(&self, taker: usize, out: &mut Observation) {
+        let n = self.n();
+        if taker >= n {
+            return;
+        }
+        out.header = Header::new(SERVER_SENDER, self.config.run_id, self.episode, self.cycle);
+        out.observer = taker as u32;
+        out.takers = n as u32;
+        out.decision_due = u8::from(self.decision_due());
+        out.end = if self.episode_cycle() == 0 {
+            self.last_end
+        } else {
+            0
+        };
+        out._pad = [0; 6];
+        out.episode_cycle = self.episode_cycle();
+        let observer = match self.config.observation {
+            ObservationMode::Exact => None,
+            ObservationMode::Quantized => Some(self.takers[taker].pos),
+        };
+        out.ball = match observer {
+            None => observe::exact(self.ball.pos, self.ball.vel, 0.0),
+            Some(o) => observe::seen(o, self.ball.pos, self.ball.vel, 0.0),
+        };
+        for (dst, pl) in out.keepers.iter_mut().zip(&self.keepers[..n + 1]) {
+            *dst = observe::player(observer, pl);
+        }
+        for (dst, pl) in out.takers_state.iter_mut().zip(&self.takers[..n]) {
+            *dst = observe::player(observer, pl);
+        }
+        for dst in &mut out.keepers[n + 1..] {
+            *dst = aarl_protocol::Body::default();
+        }
+        for dst in &mut out.takers_state[n..] {
+            *dst = aarl_protocol::Body::default();
+        }
+    }
+
+    /// Advances one cycle with every player following its policy: the hand-coded keepers, and
+    /// the takers' macro actions (`Learning`) or the hand-coded takers (`Keepaway`). Returns
+    /// the record of the episode that ended on this cycle; the world is then already reset.
+    pub fn step(&mut self) -> Option<EpisodeRecord> {
+        let n = self.n();
+        let nk = n + 1;
+        let World {
+            config,
+            params,
+            ball,
+            keepers,
+            takers,
+            memory,
+            macros,
+            pred,
+            commands,
+            cycle,
+            ..
+        } = self;
+        pred.update(params, config.field, ball, &keepers[..nk], &takers[..n]);
+        let kv = KeeperView {
+            p: params,
+            ball,
+            keepers: &keepers[..nk],
+            takers: &takers[..n],
+            pred,
+            hold_distance: config.hold_distance,
+            cycle: *cycle,
+        };
+        for k in 0..nk {
+            commands[k] = keepers::decide(&kv, k, &mut memory[k]);
+        }
+        let tv = TakerView {
+            p: params,
+            ball,
+            keepers: &keepers[..nk],
+            takers: &takers[..n],
+            pred,
+        };
+        for t in 0..n {
+            commands[nk + t] = match config.taker_control {
+                TakerControl::Keepaway => takers::keepaway(&tv, t),
+                TakerControl::Learning => {
+                    takers::learning(&tv, t, macros[t], config.tackle_ball_uses_tackle)
+                }
+            };
+        }
+        self.advance()
+    }
+
+    /// Advances one cycle with the given commands (keepers in id order, then takers; missing
+    /// entries are `None`), bypassing every policy: for tests and tools.
+    pub fn step_with(&mut self, commands: &[Command]) -> Option<EpisodeRecord> {
+        let total = self.n() * 2 + 1;
+        for (i, slot) in self.commands[..total].iter_mut().enumerate() {
+            *slot = commands.get(i).copied().unwrap_or_default();
+        }
+        self.advance()
+    }
+
+    fn advance(&mut self) -> Option<EpisodeRecord> {
+        let n = self.n();
+        let nk = n + 1;
+        self.last_end = 0;
+        let World {
+            params: p,
+            ball,
+            keepers,
+            takers,
+            streams,
+            commands,
+            ..
+        } = self;
+        let players = keepers[..nk].iter_mut().chain(takers[..n].iter_mut());
+        for (pl, &cmd) in players.zip(commands.iter()) {
+            if pl.freeze == 0 {
+                commands::apply(cmd, pl, ball, p, &mut streams.physics);
+            }
+        }
+        physics::move_ball(ball, p, &mut streams.physics);
+        for pl in keepers[..nk].iter_mut().chain(takers[..n].iter_mut()) {
+            physics::move_player(pl, p, &mut streams.physics);
+        }
+        self.collide();
+
+        let elapsed = self.cycle + 1 - self.episode_start;
+        let end = self.referee.check(
+            &self.params,
+            self.config.field,
+            &self.ball,
+            &self.keepers[..nk],
+            &self.takers[..n],
+            elapsed,
+            self.config.episode_timeout,
+        );
+        for pl in self.keepers[..nk]
+            .iter_mut()
+            .chain(self.takers[..n].iter_mut())
+        {
+            pl.freeze = pl.freeze.saturating_sub(1);
+        }
+        self.cycle += 1;
+        let reason = end?;
+        let record = EpisodeRecord {
+            episode: self.episode,
+            start_cycle: self.episode_start,
+            end_cycle: self.cycle,
+            duration_cycles: self.cycle - self.episode_start,
+            reason,
+        };
+        self.episode += 1;
+        self.episode_start = self.cycle;
+        self.reset();
+        self.last_end = reason.code();
+        Some(record)
+    }
+
+    fn collide(&mut self) {
+        let n = self.n();
+        let nk = n + 1;
+        let count = 1 + nk + n;
+        let mut pos = [V2::zeros(); MAX_BODIES];
+        let mut vel = [V2::zeros(); MAX_BODIES];
+        let mut radius = [self.params.player_size; MAX_BODIES];
+        radius[0] = self.params.ball_size;
+        pos[0] = self.ball.pos;
+        vel[0] = self.ball.vel;
+        for (i, pl) in self.keepers[..nk]
+            .iter()
+            .chain(&self.takers[..n])
+            .enumerate()
+        {
+            pos[i + 1] = pl.pos;
+            vel[i + 1] = pl.vel;
+        }
+        let hit = physics::resolve_collisions(
+            &mut pos[..count],
+            &mut vel[..count],
+            &radius[..count],
+            &mut self.scratch.0,
+            &mut self.streams.tie_breaks,
+        );
+        if !hit {
+            return;
+        }
+        self.ball.pos = pos[0];
+        self.ball.vel = vel[0];
+        for (i, pl) in self.keepers[..nk]
+            .iter_mut()
+            .chain(self.takers[..n].iter_mut())
+            .enumerate()
+        {
+            pl.pos = pos[i + 1];
+            pl.vel = vel[i + 1];
+        }
+    }
+
+    fn reset(&mut self) {
+        let n = self.n();
+        referee::reset_positions(
+            self.config.field,
+            &mut self.ball,
+            &mut self.keepers[..n + 1],
+            &mut self.takers[..n],
+            &mut self.streams.resets,
+        );
+        self.referee = Referee::default();
+        self.memory = [KeeperMemory::default(); MAX_KEEPERS];
+        self.macros = [Macro::TackleBall; MAX_TAKERS];
+    }
+}
