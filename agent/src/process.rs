@@ -4,8 +4,8 @@
 
 use crate::run_file::{RunFileError, TakerRunFile};
 use crate::taker::{Taker, TakerCounters, TakerError};
+use aarl_protocol::Observation;
 use aarl_protocol::shm::{Domain, Received, ShmError, StatsRecord, TakerPorts, WaitStrategy, ipc};
-use aarl_protocol::{ActionMsg, ArgumentBits, ArgumentMsg, Header, MAX_TAKERS, Observation};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -68,8 +68,6 @@ pub fn run(
         .message_timeout()
         .max(file.runtime.handshake_timeout());
     let mut obs = Observation::default();
-    let mut inbox = [ArgumentBits::default(); MAX_TAKERS];
-    let n = file.takers;
     loop {
         // Wait in slices so a stop signal is noticed even while the server is silent.
         let give_up = Instant::now() + timeout;
@@ -85,23 +83,14 @@ pub fn run(
         if received == Received::Stop || stop.load(Ordering::Relaxed) {
             break;
         }
-        let h = obs.header;
-        if let Some(bits) = taker.observe(&obs) {
-            let header = Header::new(me as u32, run_id, h.episode, h.cycle);
-            ports.publish_arguments(&ArgumentMsg { header, bits })?;
-            inbox = [ArgumentBits::default(); MAX_TAKERS];
+        if let Some(own) = taker.observe(&obs) {
+            ports.publish_arguments(&own)?;
             let deadline = Instant::now() + file.runtime.message_timeout();
-            ports.collect_arguments(h.cycle, deadline, &mut inbox, |sender, bits| {
-                taker.check_teammate(sender as usize, bits)
+            ports.collect_arguments(obs.header.cycle, deadline, |sender, bits| {
+                taker.accept(sender, bits)
             })?;
         }
-        let decision = taker.decide(&inbox[..n])?;
-        ports.publish_action(&ActionMsg {
-            header: Header::new(me as u32, run_id, h.episode, h.cycle),
-            action: decision.action.code(),
-            _pad: 0,
-            grounded_digest: decision.grounded_digest,
-        })?;
+        ports.publish_action(&taker.step()?)?;
     }
     Ok(TakerStats {
         taker: me,

@@ -1,9 +1,7 @@
 //! The taker strategies of `--strategy` (interface.md): which ones learn, which need the
 //! argument exchange, and which potential function a learning one uses.
 
-use crate::learning::shaping::{
-    ArgumentationShaping, CombinedShaping, NoShaping, Shaping, ShapingConfig,
-};
+use crate::learning::shaping::{ArgumentationShaping, CombinedShaping, Shaping, ShapingConfig};
 use serde::{Deserialize, Serialize};
 
 /// A taker strategy; names are the contract's (`aarl`, `sarsa`, `hand-coded`, `keepaway`,
@@ -70,16 +68,16 @@ impl Strategy {
         matches!(self, Strategy::Aarl | Strategy::HandCoded)
     }
 
-    /// The potential function of a learning strategy (`c` is Eq. 1's constant from the
-    /// argument set); `None` for the hand-coded ones. Allocates once, at setup.
+    /// The potential function of a shaped learner (`c` is Eq. 1's constant from the argument
+    /// set). `None` for plain SARSA(λ), which is exactly a learner without a potential, and
+    /// for the strategies that do not learn. Allocates once, at setup.
     pub fn shaping(self, c: f64, config: &ShapingConfig) -> Option<Box<dyn Shaping>> {
         Some(match self {
             Strategy::Aarl => Box::new(ArgumentationShaping { c }),
-            Strategy::Sarsa => Box::new(NoShaping),
             Strategy::Separation => Box::new(config.separation),
             Strategy::Role => Box::new(config.role),
             Strategy::Combined => Box::new(CombinedShaping::new(config.separation, config.role)),
-            Strategy::HandCoded | Strategy::Keepaway => return None,
+            Strategy::Sarsa | Strategy::HandCoded | Strategy::Keepaway => return None,
         })
     }
 }
@@ -137,7 +135,7 @@ mod tests {
         for s in Strategy::ALL {
             assert_eq!(
                 s.shaping(2.0, &ShapingConfig::default()).is_some(),
-                s.is_learning()
+                s.is_learning() && s != Sarsa
             );
         }
     }

@@ -1,16 +1,24 @@
-//! One taker's decision procedure (paper section 4, the AARL additions to Algorithm 1), shared
-//! by the `aarl-taker` process and the in-process transport so both compute exactly the same
-//! thing. A decision has two halves around the argument exchange:
-//! [`Taker::observe`] reads the observation and returns the taker's applicable arguments for
-//! its teammates; [`Taker::decide`] takes the teammates' arguments, builds SCAF → VSCAF → AF⁻,
-//! takes the grounded extension, turns it into Φ and runs one SARSA(λ) step.
+//! One taker's decision procedure (paper section 4, the AARL additions to Algorithm 1): the one
+//! path from an observation to an action message, used by the `aarl-taker` process and the
+//! in-process transport alike, so every transport computes exactly the same thing. A decision
+//! has two halves around the argument exchange, which is the transport's business:
+//!
+//! 1. [`Taker::observe`] reads the observation and returns the taker's applicable arguments
+//!    as the message to publish to its teammates;
+//! 2. the transport hands each teammate's message to [`Taker::accept`], which validates it;
+//! 3. [`Taker::step`] builds SCAF → VSCAF → AF⁻ from its own and the accepted arguments, takes
+//!    the grounded extension, turns it into Φ (Eq. 1), runs one SARSA(λ) step and returns the
+//!    action message, with `MarkKeeper(p)` resolved to the keeper that is `K_p` in this
+//!    taker's own view.
 
 use crate::argumentation::features::Features;
 use crate::argumentation::scene::Scene;
 use crate::learning::shaping::{Shaping, ShapingConfig, ShapingContext, hand_coded_action};
 use crate::learning::state_vector;
 use crate::{ArgumentSet, Engine, Learner, LearnerConfig, Strategy};
-use aarl_protocol::{ArgumentBits, MAX_TAKERS, Observation, TakerAction};
+use aarl_protocol::{
+    ActionMsg, ArgumentBits, ArgumentMsg, Header, MAX_TAKERS, Observation, TakerAction,
+};
 use serde::{Deserialize, Serialize};
 
 /// Where a taker gets its teammates' applicable arguments from.
@@ -56,7 +64,7 @@ pub enum TakerError {
     Learner(#[from] crate::LearnerError),
     #[error(transparent)]
     StateVector(#[from] state_vector::StateVectorError),
-    #[error("decide() called before observe()")]
+    #[error("step() called before observe()")]
     NoObservation,
 }
 
@@ -74,22 +82,12 @@ pub struct TakerSetup<'a> {
     pub seed: u64,
 }
 
-/// The result of one decision.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct TakerDecision {
-    pub action: TakerAction,
-    /// Digest of the grounded extension this taker computed (0 for strategies without
-    /// arguments), so the server can count disagreements.
-    pub grounded_digest: u64,
-}
-
 /// One taker: argumentation engine, learner and potential function, with every buffer
 /// allocated at construction.
 #[derive(Debug)]
 pub struct Taker {
     me: usize,
     takers: usize,
-    strategy: Strategy,
     exchange: Exchange,
     engine: Option<Engine>,
     learner: Option<Learner>,
@@ -97,6 +95,8 @@ pub struct Taker {
     step_reward: f64,
     end_reward: f64,
     observed: Option<Observed>,
+    /// Teammates' arguments accepted for the current decision (own slot stays empty).
+    inbox: [ArgumentBits; MAX_TAKERS],
     state: Vec<f64>,
     potentials: Vec<f64>,
     counters: TakerCounters,
@@ -104,6 +104,7 @@ pub struct Taker {
 
 #[derive(Debug, Clone, Copy)]
 struct Observed {
+    header: Header,
     scene: Scene,
     features: Features,
     episode_ended: bool,
@@ -138,7 +139,6 @@ impl Taker {
         Ok(Taker {
             me,
             takers,
-            strategy,
             exchange,
             engine,
             learner,
@@ -146,6 +146,7 @@ impl Taker {
             step_reward: setup.learner.step_reward,
             end_reward: setup.learner.end_reward,
             observed: None,
+            inbox: [ArgumentBits::default(); MAX_TAKERS],
             state: vec![0.0; state_vector::len(takers)],
             potentials: vec![0.0; TakerAction::count(takers)],
             counters: TakerCounters::default(),
@@ -170,37 +171,60 @@ impl Taker {
     }
 
     /// First half of a decision: reads the observation and returns this taker's applicable
-    /// arguments when it must publish them to its teammates.
-    pub fn observe(&mut self, obs: &Observation) -> Option<ArgumentBits> {
+    /// arguments as the message to publish when it exchanges them with its teammates.
+    pub fn observe(&mut self, obs: &Observation) -> Option<ArgumentMsg> {
         let scene = Scene::from_observation(obs);
         let features = Features::new(&scene);
         let own_bits = match &self.engine {
             Some(engine) => engine.applicable(&features, self.me),
             None => ArgumentBits::default(),
         };
+        let h = obs.header;
+        let header = Header::new(self.me as u32, h.run_id, h.episode, h.cycle);
         self.observed = Some(Observed {
+            header,
             scene,
             features,
             episode_ended: obs.end_reason().is_some(),
             own_bits,
         });
-        self.exchanges_arguments().then_some(own_bits)
+        self.inbox = [ArgumentBits::default(); MAX_TAKERS];
+        self.exchanges_arguments()
+            .then(|| ArgumentMsg::new(header, own_bits))
     }
 
-    /// Checks a teammate's argument message against the candidates it may hold.
-    pub fn check_teammate(&self, sender: usize, bits: &ArgumentBits) -> bool {
-        sender != self.me
+    /// Takes teammate `sender`'s applicable arguments for the current decision, if they are a
+    /// teammate's and name only candidates that teammate can hold; returns whether they were
+    /// accepted (a refused message is the transport's to count).
+    pub fn accept(&mut self, sender: u32, bits: &ArgumentBits) -> bool {
+        let sender = sender as usize;
+        let valid = self.exchanges_arguments()
+            && sender != self.me
             && sender < self.takers
             && self
                 .engine
                 .as_ref()
-                .is_some_and(|e| e.check_bits(sender, bits).is_ok())
+                .is_some_and(|e| e.check_bits(sender, bits).is_ok());
+        if valid {
+            self.inbox[sender] = *bits;
+        }
+        valid
     }
 
-    /// Second half of a decision. `teammates` are the argument bits received from the other
-    /// takers (ignored unless this taker exchanges arguments; already validated).
-    pub fn decide(&mut self, teammates: &[ArgumentBits]) -> Result<TakerDecision, TakerError> {
+    /// Second half of a decision: decides from the observation and the accepted teammates'
+    /// arguments and returns the action message for the server.
+    pub fn step(&mut self) -> Result<ActionMsg, TakerError> {
         let obs = self.observed.take().ok_or(TakerError::NoObservation)?;
+        let (action, grounded_digest) = self.decide(&obs)?;
+        let keeper = match action {
+            TakerAction::MarkKeeper(p) => Some(obs.features.keeper_order[p as usize - 1]),
+            TakerAction::TackleBall => None,
+        };
+        Ok(ActionMsg::new(obs.header, action, keeper, grounded_digest))
+    }
+
+    /// The action (with `MarkKeeper` by rank) and the digest of the grounded extension.
+    fn decide(&mut self, obs: &Observed) -> Result<(TakerAction, u64), TakerError> {
         self.counters.decisions += 1;
         let (recommended, grounded_digest) = match &mut self.engine {
             Some(engine) => {
@@ -209,7 +233,7 @@ impl Taker {
                     Exchange::Local => engine.applicable_all(&obs.features),
                 };
                 if self.exchange == Exchange::Arguments {
-                    for bits in teammates {
+                    for bits in &self.inbox[..self.takers] {
                         for (u, b) in union.iter_mut().zip(bits) {
                             *u |= b;
                         }
@@ -227,17 +251,14 @@ impl Taker {
             self.counters.episodes_ended += 1;
         }
         let Some(learner) = &mut self.learner else {
-            return Ok(TakerDecision {
-                action: hand_coded_action(recommended),
-                grounded_digest,
-            });
+            return Ok((hand_coded_action(recommended), grounded_digest));
         };
         if obs.episode_ended && learner.in_episode() {
             learner.end_episode(self.end_reward)?;
         }
         state_vector::write(&obs.features, self.me, &mut self.state)?;
         let potentials = match &mut self.shaping {
-            Some(shaping) if self.strategy != Strategy::Sarsa => {
+            Some(shaping) => {
                 let ctx = ShapingContext {
                     scene: &obs.scene,
                     features: &obs.features,
@@ -254,22 +275,18 @@ impl Taker {
         } else {
             learner.start_episode(&self.state, potentials)?
         };
-        Ok(TakerDecision {
-            action: TakerAction::from_index(index),
-            grounded_digest,
-        })
+        Ok((TakerAction::from_index(index), grounded_digest))
     }
 }
 
 /// The exploration seed of taker `me` in a run seeded with `run_seed`: a SplitMix64 step of
 /// both, so takers (and the server's streams) never share a sequence.
 pub fn taker_seed(run_seed: u64, me: usize) -> u64 {
-    let mut z = run_seed
-        .wrapping_add(0x5EED_7A4E_0000_0000)
-        .wrapping_add((me as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
+    aarl_protocol::seed::mix(
+        run_seed
+            .wrapping_add(0x5EED_7A4E_0000_0000)
+            .wrapping_add((me as u64 + 1).wrapping_mul(aarl_protocol::seed::GOLDEN)),
+    )
 }
 
 #[cfg(test)]
@@ -326,29 +343,59 @@ mod tests {
             taker(Strategy::HandCoded, Exchange::Arguments, 0),
             taker(Strategy::HandCoded, Exchange::Arguments, 1),
         ];
-        let bits: Vec<ArgumentBits> = exchanging
+        let msgs: Vec<ArgumentMsg> = exchanging
             .iter_mut()
             .zip(&obs)
             .map(|(t, o)| t.observe(o).unwrap())
             .collect();
-        assert!(exchanging[0].check_teammate(1, &bits[1]));
+        assert_eq!(msgs[1].header.sender, 1, "stamped with the sender");
         assert!(
-            !exchanging[0].check_teammate(1, &bits[0]),
+            !exchanging[0].accept(1, &msgs[0].bits),
             "taker 0's bits are not taker 1's"
         );
-        let d0 = exchanging[0]
-            .decide(&[ArgumentBits::default(), bits[1]])
-            .unwrap();
-        let d1 = exchanging[1]
-            .decide(&[bits[0], ArgumentBits::default()])
-            .unwrap();
+        assert!(!exchanging[0].accept(0, &msgs[0].bits), "not from itself");
+        assert!(exchanging[0].accept(1, &msgs[1].bits));
+        assert!(exchanging[1].accept(0, &msgs[0].bits));
+        let d0 = exchanging[0].step().unwrap();
+        let d1 = exchanging[1].step().unwrap();
         assert_eq!(d0.grounded_digest, d1.grounded_digest);
         // The taker closest to the holder is told to tackle (TK promotes the top value).
-        assert_eq!(d0.action, TakerAction::TackleBall);
+        assert_eq!(d0.action, TakerAction::TackleBall.code());
+        assert_eq!(d0.keeper, aarl_protocol::NO_KEEPER);
+        assert_eq!(d0.header.sender, 0);
 
         let mut local = taker(Strategy::HandCoded, Exchange::Local, 0);
         assert_eq!(local.observe(&obs[0]), None, "a local taker sends nothing");
-        assert_eq!(local.decide(&[]).unwrap(), d0);
+        assert!(!local.accept(1, &msgs[1].bits), "and accepts nothing");
+        assert_eq!(local.step().unwrap(), d0);
+    }
+
+    #[test]
+    fn mark_keeper_names_the_keeper_the_taker_saw() {
+        // Keepers listed so that ids and ranks differ; sarsa explores every action.
+        let mut t = taker(Strategy::Sarsa, Exchange::Arguments, 1);
+        let mut seen = [false; 3];
+        for round in 0..200 {
+            let mut obs = observation(1);
+            let shift = round % 3;
+            let places = [[0.5, 0.0], [12.0, 0.0], [0.0, 15.0]];
+            for k in 0..3 {
+                obs.keepers[k].pos = places[(k + shift) % 3];
+            }
+            obs.header.cycle = 5 * round as u64;
+            t.observe(&obs);
+            let msg = t.step().unwrap();
+            let action = TakerAction::from_code(msg.action, 2).unwrap();
+            seen[action.index()] = true;
+            let order = Features::new(&Scene::from_observation(&obs)).keeper_order;
+            match action {
+                TakerAction::MarkKeeper(p) => {
+                    assert_eq!(msg.keeper as usize, order[p as usize - 1]);
+                }
+                TakerAction::TackleBall => assert_eq!(msg.keeper, aarl_protocol::NO_KEEPER),
+            }
+        }
+        assert_eq!(seen, [true; 3], "every action was taken at least once");
     }
 
     #[test]
@@ -359,16 +406,16 @@ mod tests {
             None,
             "sarsa takers exchange no arguments"
         );
-        t.decide(&[]).unwrap();
+        t.step().unwrap();
         assert!(t.learner().unwrap().in_episode());
         let mut ended = observation(0);
         ended.end = aarl_protocol::EndReason::Taken.code();
         t.observe(&ended);
-        let d = t.decide(&[]).unwrap();
+        let d = t.step().unwrap();
         assert_eq!(d.grounded_digest, 0);
         assert_eq!(t.counters().episodes_ended, 1);
         assert_eq!(t.counters().decisions, 2);
-        assert!(matches!(t.decide(&[]), Err(TakerError::NoObservation)));
+        assert!(matches!(t.step(), Err(TakerError::NoObservation)));
     }
 
     #[test]

@@ -349,7 +349,8 @@ fn taker_process(mut args: impl Iterator<Item = String>) -> Result<(), String> {
             .publish_arguments(&ArgumentMsg::new(header, bits))
             .map_err(|e| e.to_string())?;
         ports
-            .collect_arguments(cycle, Instant::now() + DEADLINE, &mut teammates, |_, _| {
+            .collect_arguments(cycle, Instant::now() + DEADLINE, |s, b| {
+                teammates[s as usize] = *b;
                 true
             })
             .map_err(|e| e.to_string())?;
@@ -358,7 +359,12 @@ fn taker_process(mut args: impl Iterator<Item = String>) -> Result<(), String> {
             .flatten()
             .fold(0u64, |h, w| h.rotate_left(5) ^ w);
         ports
-            .publish_action(&ActionMsg::new(header, TakerAction::TackleBall, digest))
+            .publish_action(&ActionMsg::new(
+                header,
+                TakerAction::TackleBall,
+                None,
+                digest,
+            ))
             .map_err(|e| e.to_string())?;
     }
     println!("{}", format_record(&ports.stats().to_record()));

@@ -11,16 +11,17 @@ mod action;
 mod message;
 mod observation;
 mod runtime;
+pub mod seed;
 pub mod service;
 pub mod shm;
 
 pub use action::{ActionCodeError, EndReason, TakerAction};
 pub use message::{
     ARGUMENT_WORDS, ActionMsg, ArgumentBits, ArgumentMsg, ControlKind, ControlMsg, Header,
-    MessageError, PROTOCOL_VERSION, SERVER_SENDER,
+    MessageError, NO_KEEPER, PROTOCOL_VERSION, SERVER_SENDER,
 };
 pub use observation::{Body, Observation};
-pub use runtime::{RunFileError, RuntimeConfig, load_run_file, parse_run_id};
+pub use runtime::{RunFileError, RuntimeConfig, line_of, load_run_file, parse_run_id};
 
 /// Largest supported N in N-Takeaway (N takers, N+1 keepers).
 pub const MAX_TAKERS: usize = 8;
@@ -28,3 +29,15 @@ pub const MAX_TAKERS: usize = 8;
 pub const MAX_KEEPERS: usize = MAX_TAKERS + 1;
 /// Cycles between two taker decisions (paper section 5).
 pub const DECISION_PERIOD: u64 = 5;
+/// Simulator cycles in one simulated hour (100 ms cycles).
+pub const CYCLES_PER_HOUR: u64 = 36_000;
+
+/// Cycles of a run of `hours` simulated hours: rounded, at least one.
+pub fn cycles_for_hours(hours: f64) -> u64 {
+    ((hours * CYCLES_PER_HOUR as f64).round() as u64).max(1)
+}
+
+/// Simulated hours of `cycles` cycles.
+pub fn hours_of(cycles: u64) -> f64 {
+    cycles as f64 / CYCLES_PER_HOUR as f64
+}

@@ -2,7 +2,7 @@ use crate::{MAX_TAKERS, Observation};
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Bumped whenever a message layout or meaning changes; checked on every message.
-pub const PROTOCOL_VERSION: u32 = 1;
+pub const PROTOCOL_VERSION: u32 = 2;
 
 /// Words of the argument bitset: 4N²+N candidate arguments for N = 8 is 264 bits.
 pub const ARGUMENT_WORDS: usize = 5;
@@ -85,15 +85,21 @@ pub struct ArgumentMsg {
 /// A taker's macro action for the current decision, plus a digest of the grounded extension it
 /// computed, so the server can count decisions where the takers disagreed.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend)]
-#[type_name("aarl/ActionMsg/v1")]
+#[type_name("aarl/ActionMsg/v2")]
 #[repr(C)]
 pub struct ActionMsg {
     pub header: Header,
     /// [`crate::TakerAction::code`].
     pub action: u32,
-    pub _pad: u32,
+    /// For `MarkKeeper(p)`: the id (0-based, the observation's order) of the keeper that was
+    /// `K_p` in the taker's own view, so the server marks the keeper the taker saw, not the
+    /// one that is `K_p` in the true state; [`NO_KEEPER`] for `TackleBall`.
+    pub keeper: u32,
     pub grounded_digest: u64,
 }
+
+/// [`ActionMsg::keeper`] of an action that names no keeper.
+pub const NO_KEEPER: u32 = u32::MAX;
 
 impl ArgumentMsg {
     pub fn new(header: Header, bits: ArgumentBits) -> ArgumentMsg {
@@ -102,11 +108,21 @@ impl ArgumentMsg {
 }
 
 impl ActionMsg {
-    pub fn new(header: Header, action: crate::TakerAction, grounded_digest: u64) -> ActionMsg {
+    /// `keeper` is the id of the keeper a `MarkKeeper` names (ignored for `TackleBall`).
+    pub fn new(
+        header: Header,
+        action: crate::TakerAction,
+        keeper: Option<usize>,
+        grounded_digest: u64,
+    ) -> ActionMsg {
+        let keeper = match (action, keeper) {
+            (crate::TakerAction::MarkKeeper(_), Some(k)) => k as u32,
+            _ => NO_KEEPER,
+        };
         ActionMsg {
             header,
             action: action.code(),
-            _pad: 0,
+            keeper,
             grounded_digest,
         }
     }

@@ -71,3 +71,10 @@ pub fn load_run_file<T: serde::de::DeserializeOwned>(
 pub fn parse_run_id(s: &str) -> Result<u64, String> {
     u64::from_str_radix(s.trim_start_matches("0x"), 16).map_err(|e| format!("run id `{s}`: {e}"))
 }
+
+/// 1-based line of a byte offset in a text (how TOML errors and spans are reported to users).
+pub fn line_of(text: impl AsRef<[u8]>, offset: usize) -> usize {
+    let text = text.as_ref();
+    let end = offset.min(text.len());
+    text[..end].iter().filter(|&&b| b == b'\n').count() + 1
+}

@@ -82,10 +82,13 @@ fn round<S: ShmService>(
     }
     let mut all = [[0u64; ARGUMENT_WORDS]; MAX_TAKERS];
     for (me, t) in takers.iter_mut().enumerate() {
-        t.collect_arguments(cycle, Instant::now() + LONG, &mut all, |_, _| true)
-            .unwrap();
+        t.collect_arguments(cycle, Instant::now() + LONG, |s, b| {
+            all[s as usize] = *b;
+            true
+        })
+        .unwrap();
         let header = Header::new(me as u32, run, 0, cycle);
-        t.publish_action(&ActionMsg::new(header, TakerAction::TackleBall, 1))
+        t.publish_action(&ActionMsg::new(header, TakerAction::TackleBall, None, 1))
             .unwrap();
     }
     let mut out = [ActionMsg::default(); MAX_TAKERS];

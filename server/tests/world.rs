@@ -1,7 +1,7 @@
 //! Whole-world behaviour: the termination check of spec §7.12, determinism (§7.11),
 //! observations, macro actions, and invariants under arbitrary commands.
 
-use aarl_protocol::{DECISION_PERIOD, EndReason, Observation, TakerAction};
+use aarl_protocol::{ActionMsg, DECISION_PERIOD, EndReason, Header, Observation, TakerAction};
 use aarl_server::run::standalone::{self, StandaloneOptions};
 use aarl_server::sim::commands::Command;
 use aarl_server::sim::geom::{V2, v2};
@@ -239,8 +239,13 @@ fn quantised_observations_depend_on_the_observer_and_nothing_else() {
     );
 }
 
+/// An action message as a taker sends it: MarkKeeper names the keeper it saw as `K_p`.
+fn order(action: TakerAction, keeper: Option<usize>) -> ActionMsg {
+    ActionMsg::new(Header::default(), action, keeper, 0)
+}
+
 #[test]
-fn mark_keeper_resolves_the_rank_at_the_decision_and_keeps_the_keeper() {
+fn mark_keeper_marks_the_keeper_the_taker_named_and_keeps_it() {
     let mut world = World::new(
         &WorldConfig {
             takers: 2,
@@ -254,23 +259,16 @@ fn mark_keeper_resolves_the_rank_at_the_decision_and_keeps_the_keeper() {
         &[v2(9.0, 0.0), v2(3.0, 0.0), v2(6.0, 0.0)],
         &[v2(-5.0, 0.0), v2(-6.0, 0.0)],
     );
+    // The takers saw K_2 = keeper 2 and K_3 = keeper 0.
     world
-        .set_taker_action(0, TakerAction::MarkKeeper(2))
+        .set_taker_action(0, &order(TakerAction::MarkKeeper(2), Some(2)))
         .unwrap();
     world
-        .set_taker_action(1, TakerAction::MarkKeeper(3))
+        .set_taker_action(1, &order(TakerAction::MarkKeeper(3), Some(0)))
         .unwrap();
     use aarl_server::sim::takers::Macro;
-    assert_eq!(
-        world.taker_macro(0),
-        Some(Macro::MarkKeeper(2)),
-        "K_2 is keeper 2 (6 m)"
-    );
-    assert_eq!(
-        world.taker_macro(1),
-        Some(Macro::MarkKeeper(0)),
-        "K_3 is keeper 0 (9 m)"
-    );
+    assert_eq!(world.taker_macro(0), Some(Macro::MarkKeeper(2)));
+    assert_eq!(world.taker_macro(1), Some(Macro::MarkKeeper(0)));
     world.set_positions(
         v2(9.0, 0.5),
         &[v2(9.0, 0.0), v2(3.0, 0.0), v2(6.0, 0.0)],
@@ -282,15 +280,28 @@ fn mark_keeper_resolves_the_rank_at_the_decision_and_keeps_the_keeper() {
         "kept until the next decision"
     );
     assert_eq!(
-        world.set_taker_action(0, TakerAction::MarkKeeper(1)),
-        Err(ActionError::Rank { rank: 1, takers: 2 })
+        world.set_taker_action(0, &order(TakerAction::MarkKeeper(1), Some(1))),
+        Err(ActionError::Code(aarl_protocol::ActionCodeError {
+            code: 1,
+            takers: 2
+        }))
     );
     assert_eq!(
-        world.set_taker_action(0, TakerAction::MarkKeeper(4)),
-        Err(ActionError::Rank { rank: 4, takers: 2 })
+        world.set_taker_action(0, &order(TakerAction::MarkKeeper(2), Some(3))),
+        Err(ActionError::Keeper {
+            keeper: 3,
+            takers: 2
+        })
     );
     assert_eq!(
-        world.set_taker_action(2, TakerAction::TackleBall),
+        world.set_taker_action(0, &order(TakerAction::MarkKeeper(2), None)),
+        Err(ActionError::Keeper {
+            keeper: aarl_protocol::NO_KEEPER,
+            takers: 2
+        })
+    );
+    assert_eq!(
+        world.set_taker_action(2, &order(TakerAction::TackleBall, None)),
         Err(ActionError::Taker {
             taker: 2,
             takers: 2
@@ -363,7 +374,8 @@ fn every_takeaway_size_runs_and_ends_episodes() {
                             let a = TakerAction::from_index(
                                 (world.cycle() as usize + t) % TakerAction::count(n),
                             );
-                            world.set_taker_action(t, a).unwrap();
+                            let keeper = a.index(); // any keeper id in 0..=n
+                            world.set_taker_action(t, &order(a, Some(keeper))).unwrap();
                         }
                     }
                     world.observe(n - 1, &mut obs);

@@ -13,7 +13,7 @@ fn hourly_means(csv: &str) -> Vec<f64> {
         let end: u64 = f[2].parse().unwrap();
         let duration: f64 = f[3].parse().unwrap();
         // An episode ending on the last cycle of hour h (end = 36,000·(h+1)) belongs to h.
-        let hour = (end.saturating_sub(1) / 36_000) as usize;
+        let hour = (end.saturating_sub(1) / aarl_protocol::CYCLES_PER_HOUR) as usize;
         if sums.len() <= hour {
             sums.resize(hour + 1, (0.0, 0));
         }

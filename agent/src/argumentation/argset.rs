@@ -384,15 +384,7 @@ fn premise(arg: &RawArgument) -> Result<Premise, (Option<Range<usize>>, String)>
     Ok(premise)
 }
 
-/// 1-based line of a byte offset.
-fn line_of(text: &str, offset: usize) -> usize {
-    let end = offset.min(text.len());
-    text.as_bytes()[..end]
-        .iter()
-        .filter(|&&b| b == b'\n')
-        .count()
-        + 1
-}
+use aarl_protocol::line_of;
 
 #[cfg(test)]
 mod tests {

@@ -422,7 +422,7 @@ fn apx_statements(bytes: &[u8]) -> Result<Vec<Statement<'_>>, ParseError> {
                 j -= 1;
             }
         }
-        bytes[..j].iter().filter(|&&b| b == b'\n').count() + 1
+        aarl_protocol::line_of(bytes, j)
     };
     let word = |i: &mut usize| {
         let start = *i;

@@ -1,6 +1,7 @@
-//! Potential functions Φ(s, a) for look-back advice ([`crate::learning::sarsa`]). One trait, so a new
-//! heuristic is a new type: [`NoShaping`] (plain SARSA), [`ArgumentationShaping`] (AARL,
-//! Eq. 1) and reconstructions of Devlin et al.'s separation-, role- and combined shaping.
+//! Potential functions Φ(s, a) for look-back advice ([`crate::learning::sarsa`]). One trait, so
+//! a new heuristic is a new type: [`ArgumentationShaping`] (AARL: Eq. 1, computed by
+//! [`crate::argumentation::potential`]) and reconstructions of Devlin et al.'s separation-,
+//! role- and combined shaping. Plain SARSA(λ) is a learner without a potential.
 //!
 //! **The Devlin et al. (2011) potentials are reconstructions, not the originals**: only the
 //! abstract and the AARL paper's one-line descriptions were accessible (spec §3.1, §8). We
@@ -43,16 +44,6 @@ pub trait Shaping: std::fmt::Debug + Send {
     fn potentials(&mut self, ctx: &ShapingContext<'_>, out: &mut [f64]);
 }
 
-/// Φ ≡ 0: plain SARSA(λ).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct NoShaping;
-
-impl Shaping for NoShaping {
-    fn potentials(&mut self, _ctx: &ShapingContext<'_>, out: &mut [f64]) {
-        out.fill(0.0);
-    }
-}
-
 /// Eq. 1: Φ(s, a) = c for the action the grounded extension recommends to this taker, 0 for
 /// the others, and 0 everywhere without a recommendation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -62,10 +53,7 @@ pub struct ArgumentationShaping {
 
 impl Shaping for ArgumentationShaping {
     fn potentials(&mut self, ctx: &ShapingContext<'_>, out: &mut [f64]) {
-        out.fill(0.0);
-        if let Some(slot) = ctx.recommended.and_then(|a| out.get_mut(a.index())) {
-            *slot = self.c;
-        }
+        crate::argumentation::potential::fill(ctx.recommended, self.c, out);
     }
 }
 
@@ -281,10 +269,6 @@ mod tests {
         );
         // A recommendation outside this game's actions is ignored, not a panic.
         assert_eq!(phi(&mut s, 1, Some(TakerAction::MarkKeeper(7))), [0.0; 3]);
-        assert_eq!(
-            phi(&mut NoShaping, 0, Some(TakerAction::TackleBall)),
-            [0.0; 3]
-        );
     }
 
     #[test]

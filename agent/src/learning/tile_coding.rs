@@ -12,15 +12,7 @@
 //! `m − 1`, so each variable has two candidate `k · FIB` and the inner loop is a select, an
 //! add and a shift (it vectorises).
 
-/// Fibonacci hashing multiplier (2^64 / golden ratio).
-const FIB: u64 = 0x9E37_79B9_7F4A_7C15;
-
-fn splitmix(mut z: u64) -> u64 {
-    z = z.wrapping_add(FIB);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
+use aarl_protocol::seed::{GOLDEN as FIB, splitmix64 as splitmix};
 
 /// Maps a state vector to its active tiles: `vars · tilings` slots, variable-major.
 #[derive(Debug, Clone, PartialEq)]

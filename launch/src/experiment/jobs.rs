@@ -152,7 +152,7 @@ pub fn prepare(out: &Path, plan: &Plan) -> Result<(Vec<RunSpec>, Vec<Job>), Jobs
             name: spec.dir.display().to_string(),
             dir,
             args,
-            cycles: (series.hours * CYCLES_PER_HOUR).round() as u64,
+            cycles: aarl_protocol::cycles_for_hours(series.hours),
         });
     }
     Ok((done, jobs))

@@ -245,12 +245,7 @@ struct Source<'a> {
 
 impl Source<'_> {
     fn line(&self, offset: usize) -> usize {
-        let end = offset.min(self.text.len());
-        self.text.as_bytes()[..end]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count()
-            + 1
+        aarl_protocol::line_of(self.text, offset)
     }
 
     fn at(&self, span: std::ops::Range<usize>, message: impl Into<String>) -> PlanError {

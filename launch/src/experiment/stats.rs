@@ -5,7 +5,7 @@ use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, StudentsT};
 
 /// Simulated cycles per hour (the server's 100 ms cycle).
-pub const CYCLES_PER_HOUR: f64 = aarl_server::run::episodes::CYCLES_PER_HOUR as f64;
+pub const CYCLES_PER_HOUR: f64 = aarl_protocol::CYCLES_PER_HOUR as f64;
 pub const SECONDS_PER_CYCLE: f64 = 3600.0 / CYCLES_PER_HOUR;
 
 pub fn mean(xs: &[f64]) -> Option<f64> {

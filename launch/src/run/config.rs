@@ -133,7 +133,7 @@ impl RunConfig {
     }
 
     pub fn cycles(&self) -> u64 {
-        ((self.hours * aarl_server::run::episodes::CYCLES_PER_HOUR as f64).round() as u64).max(1)
+        aarl_protocol::cycles_for_hours(self.hours)
     }
 
     pub fn to_toml(&self) -> anyhow::Result<String> {

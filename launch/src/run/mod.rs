@@ -12,13 +12,13 @@ use aarl_agent::process::{self as taker_process, TakerStats};
 use aarl_agent::run_file::TakerRunFile;
 use aarl_agent::{Exchange, Strategy, Taker};
 use aarl_protocol::shm::{ExchangeStats, remove_domain_resources};
-use aarl_server::run::episodes::{EpisodeStats, EpisodeWriter, write_json_atomic};
-use aarl_server::run::serve::{self, ServerStats};
-use aarl_server::run::session::{self, SessionOptions};
-use aarl_server::{ObservationMode, World};
+use aarl_server::ObservationMode;
+use aarl_server::run::episodes::write_json_atomic;
+use aarl_server::run::run_file::ServerRunFile;
+use aarl_server::run::serve::{self, ServerStats, serve_session};
+use aarl_server::run::session;
 use anyhow::{Context, bail};
 use inprocess::InProcessLink;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 use std::sync::Arc;
@@ -180,9 +180,10 @@ pub fn execute(
     std::fs::write(&config_path, config.to_toml()?)
         .with_context(|| config_path.display().to_string())?;
     let started = Instant::now();
+    let run_id = new_run_id();
     let end = match config.transport {
-        Transport::InProcess => run_in_process(config, out, interrupted)?,
-        Transport::Shm => run_shm(config, &config_path, out, interrupted)?,
+        Transport::InProcess => run_in_process(&config_path, run_id, out, interrupted)?,
+        Transport::Shm => run_shm(config, &config_path, run_id, out, interrupted)?,
     };
     let Finished {
         session,
@@ -237,47 +238,45 @@ impl Ended {
     }
 }
 
+/// Both halves in this process, reading exactly what their processes would read: the
+/// written `config.toml`.
 fn run_in_process(
-    config: &RunConfig,
+    config_path: &Path,
+    run_id: u64,
     out: &Path,
     interrupted: &AtomicBool,
 ) -> anyhow::Result<Ended> {
-    let mut world = World::new(&config.world, config.seed)?;
-    let csv_path = out.join("episodes.csv");
-    let file = std::fs::File::create(&csv_path).with_context(|| csv_path.display().to_string())?;
-    let mut episodes = EpisodeWriter::new(BufWriter::new(file))?;
-    let mut stats = EpisodeStats::new(config.cycles());
-    let opts = SessionOptions {
-        cycles: config.cycles(),
-        realtime: config.realtime,
-        stop: interrupted,
-    };
-    // The takers read exactly what their processes would read: the written config.toml.
-    let file = TakerRunFile::load(&out.join("config.toml"))?;
-    let report = if config.strategy == Strategy::Keepaway {
-        session::run(&mut world, None, &mut episodes, &mut stats, opts)?
-    } else {
-        let arguments = file.argument_set()?;
-        let takers = (0..config.takers)
-            .map(|i| Taker::new(&file.setup(i, &arguments)))
-            .collect::<Result<Vec<_>, _>>()?;
-        let mut link = InProcessLink::new(takers);
-        let report = session::run(&mut world, Some(&mut link), &mut episodes, &mut stats, opts)?;
-        let takers = link
-            .takers()
-            .iter()
-            .map(|t| TakerStats {
-                taker: t.me(),
-                counters: t.counters(),
-                exchange: ExchangeStats::default().to_record(),
-            })
-            .collect();
-        return Ok(Ended::finished(report, link.stats().clone(), takers));
-    };
+    let server = ServerRunFile::load(config_path)?;
+    let world = server.world_config(run_id);
+    let setup = server.setup(&world, out, interrupted);
+    let file = TakerRunFile::load(config_path)?;
+    if file.strategy == Strategy::Keepaway {
+        let served = serve_session(&setup, None)?;
+        return Ok(Ended::finished(
+            served.session,
+            ExchangeStats::default(),
+            Vec::new(),
+        ));
+    }
+    let arguments = file.argument_set()?;
+    let takers = (0..file.takers)
+        .map(|i| Taker::new(&file.setup(i, &arguments)))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut link = InProcessLink::new(takers);
+    let served = serve_session(&setup, Some(&mut link))?;
+    let takers = link
+        .takers()
+        .iter()
+        .map(|t| TakerStats {
+            taker: t.me(),
+            counters: t.counters(),
+            exchange: ExchangeStats::default().to_record(),
+        })
+        .collect();
     Ok(Ended::finished(
-        report,
-        ExchangeStats::default(),
-        Vec::new(),
+        served.session,
+        link.stats().clone(),
+        takers,
     ))
 }
 
@@ -309,11 +308,9 @@ fn new_run_id() -> u64 {
     let nanos = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_nanos() as u64);
-    let mut z =
-        nanos ^ (u64::from(std::process::id()) << 32) ^ COUNTER.fetch_add(1, Ordering::Relaxed);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
+    aarl_protocol::seed::mix(
+        nanos ^ (u64::from(std::process::id()) << 32) ^ COUNTER.fetch_add(1, Ordering::Relaxed),
+    )
 }
 
 /// Grace for the cooperative stop before SIGTERM and SIGKILL.
@@ -322,6 +319,7 @@ const STOP_GRACE: Duration = Duration::from_millis(500);
 fn run_shm(
     config: &RunConfig,
     config_path: &Path,
+    run_id: u64,
     out: &Path,
     interrupted: &Arc<AtomicBool>,
 ) -> anyhow::Result<Ended> {
@@ -331,7 +329,6 @@ fn run_shm(
     } else {
         Some(sibling("aarl-taker")?)
     };
-    let run_id = new_run_id();
     let run_hex = format!("{run_id:016x}");
     let log = |name: &str| {
         let path = out.join("logs").join(format!("{name}.log"));

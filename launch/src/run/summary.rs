@@ -5,7 +5,7 @@ use super::config::RunConfig;
 use aarl_agent::process::TakerStats;
 use aarl_protocol::shm::{ExchangeStats, MessageSummary};
 use aarl_server::EpisodeRecord;
-use aarl_server::run::episodes::{CYCLES_PER_HOUR, EndCounts, EpisodeStats};
+use aarl_server::run::episodes::{EndCounts, EpisodeStats};
 use aarl_server::run::session::SessionReport;
 use anyhow::Context;
 use serde::Serialize;
@@ -105,7 +105,7 @@ pub fn summarize(inputs: &SummaryInputs<'_>) -> RunSummary {
         observation: c.observation.as_str().into(),
         seed: c.seed,
         realtime: c.realtime,
-        simulated_hours: s.cycles as f64 / CYCLES_PER_HOUR as f64,
+        simulated_hours: aarl_protocol::hours_of(s.cycles),
         cycles: s.cycles,
         episodes: inputs.episodes.episodes(),
         decisions: s.decisions,

@@ -310,9 +310,9 @@ impl<S: ShmService> TakerPorts<S> {
         Ok(())
     }
 
-    /// Waits until every teammate's valid argument message for `cycle` is in `out[sender]`
-    /// (this taker's own entry is left alone). `validate(sender, bits)` says whether the bits
-    /// name only arguments that sender can have; a message it refuses is rejected.
+    /// Waits until every teammate's argument message for `cycle` has been handed to
+    /// `accept(sender, bits)`, which keeps the bits and says whether they name only arguments
+    /// that sender can have; a message it refuses is rejected.
     ///
     /// Messages for an earlier cycle are dropped as stale; messages for a later cycle are kept
     /// (a teammate may already be one decision ahead) and used by the call for that cycle. A
@@ -323,8 +323,7 @@ impl<S: ShmService> TakerPorts<S> {
         &mut self,
         cycle: u64,
         deadline: Instant,
-        out: &mut [ArgumentBits; MAX_TAKERS],
-        mut validate: impl FnMut(u32, &ArgumentBits) -> bool,
+        mut accept: impl FnMut(u32, &ArgumentBits) -> bool,
     ) -> Result<(), ShmError> {
         let start = Instant::now();
         let need = TakerSet::teammates(self.takers, self.me);
@@ -338,7 +337,7 @@ impl<S: ShmService> TakerPorts<S> {
                 self.stats.rejected.count(RejectReason::Stale);
             }
             if let Some(bits) = found {
-                accept(j, bits, &mut validate, out, &mut done, &mut self.stats);
+                take(j, bits, &mut accept, &mut done, &mut self.stats);
             } else if self.pending[j].len() > 0 {
                 // Only messages read past to reach an earlier cycle are kept, so j is beyond
                 // this one.
@@ -356,8 +355,7 @@ impl<S: ShmService> TakerPorts<S> {
                     sub,
                     (run_id, j, cycle),
                     &mut self.pending[j],
-                    &mut validate,
-                    out,
+                    &mut accept,
                     &mut done,
                     &mut self.stats,
                 )?;
@@ -509,16 +507,14 @@ impl Done {
     }
 }
 
-fn accept(
+fn take(
     sender: usize,
     bits: ArgumentBits,
-    validate: &mut impl FnMut(u32, &ArgumentBits) -> bool,
-    out: &mut [ArgumentBits; MAX_TAKERS],
+    accept: &mut impl FnMut(u32, &ArgumentBits) -> bool,
     done: &mut Done,
     stats: &mut ExchangeStats,
 ) {
-    if validate(sender as u32, &bits) {
-        out[sender] = bits;
+    if accept(sender as u32, &bits) {
         done.got = done.got.with(sender);
         stats.argument_messages_received += 1;
     } else {
@@ -533,8 +529,7 @@ fn drain_arguments<S: Service>(
     sub: &Subscriber<S, ArgumentMsg, ()>,
     (run_id, j, cycle): (u64, usize, u64),
     pending: &mut Pending,
-    validate: &mut impl FnMut(u32, &ArgumentBits) -> bool,
-    out: &mut [ArgumentBits; MAX_TAKERS],
+    accept: &mut impl FnMut(u32, &ArgumentBits) -> bool,
     done: &mut Done,
     stats: &mut ExchangeStats,
 ) -> Result<(), ShmError> {
@@ -574,7 +569,7 @@ fn drain_arguments<S: Service>(
             done.skipped = done.skipped.with(j);
             return Ok(());
         }
-        accept(j, msg.bits, validate, out, done, stats);
+        take(j, msg.bits, accept, done, stats);
         return Ok(());
     }
     Ok(())

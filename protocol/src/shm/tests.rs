@@ -47,6 +47,23 @@ fn digest(all: &[ArgumentBits]) -> u64 {
     })
 }
 
+/// `collect_arguments` keeping what `valid` accepts in `out[sender]`.
+fn collect<S: Service>(
+    taker: &mut TakerPorts<S>,
+    cycle: u64,
+    deadline: Instant,
+    out: &mut [ArgumentBits; MAX_TAKERS],
+    mut valid: impl FnMut(u32, &ArgumentBits) -> bool,
+) -> Result<(), ShmError> {
+    taker.collect_arguments(cycle, deadline, |sender, bits| {
+        let ok = valid(sender, bits);
+        if ok {
+            out[sender as usize] = *bits;
+        }
+        ok
+    })
+}
+
 fn setup(
     run: u64,
     takers: usize,
@@ -70,6 +87,7 @@ fn action(run: u64, sender: u32, cycle: u64) -> ActionMsg {
     ActionMsg::new(
         Header::new(sender, run, 0, cycle),
         TakerAction::TackleBall,
+        None,
         7,
     )
 }
@@ -255,17 +273,13 @@ fn an_early_future_cycle_argument_message_is_kept_for_its_cycle() {
         .unwrap();
     takers[2].publish_arguments(&arguments(run, 2, c)).unwrap();
     let mut out = [[0u64; crate::ARGUMENT_WORDS]; MAX_TAKERS];
-    takers[0]
-        .collect_arguments(c, soon(LONG), &mut out, |_, _| true)
-        .unwrap();
+    collect(&mut takers[0], c, soon(LONG), &mut out, |_, _| true).unwrap();
     assert_eq!(out[1], bits_of(1, c));
     assert_eq!(out[2], bits_of(2, c));
     takers[2]
         .publish_arguments(&arguments(run, 2, next))
         .unwrap();
-    takers[0]
-        .collect_arguments(next, soon(LONG), &mut out, |_, _| true)
-        .unwrap();
+    collect(&mut takers[0], next, soon(LONG), &mut out, |_, _| true).unwrap();
     assert_eq!(out[1], bits_of(1, next));
     assert_eq!(out[2], bits_of(2, next));
     assert_eq!(takers[0].stats().rejected.total(), 0);
@@ -286,16 +300,14 @@ fn a_teammate_that_skipped_a_cycle_is_named_and_its_later_message_kept() {
         .publish_arguments(&arguments(run, 1, next))
         .unwrap();
     let mut out = [[0u64; crate::ARGUMENT_WORDS]; MAX_TAKERS];
-    match takers[0].collect_arguments(c, soon(LONG), &mut out, |_, _| true) {
+    match collect(&mut takers[0], c, soon(LONG), &mut out, |_, _| true) {
         Err(ShmError::Missing { missing, cycle, .. }) => {
             assert_eq!((missing, cycle), (TakerSet::EMPTY.with(1), c));
         }
         r => panic!("unexpected {r:?}"),
     }
     assert_eq!(takers[0].stats().rejected.get(RejectReason::Stale), 1);
-    takers[0]
-        .collect_arguments(next, soon(LONG), &mut out, |_, _| true)
-        .unwrap();
+    collect(&mut takers[0], next, soon(LONG), &mut out, |_, _| true).unwrap();
     assert_eq!(out[1], bits_of(1, next));
 }
 
@@ -319,7 +331,9 @@ fn invalid_argument_messages_are_rejected() {
     takers[2].publish_arguments(&arguments(run, 2, c)).unwrap();
     let mut out = [[0u64; crate::ARGUMENT_WORDS]; MAX_TAKERS];
     // Taker 2's bits fail the receiver's own check (say, an index outside its candidates).
-    match takers[0].collect_arguments(c, soon(LONG), &mut out, |sender, _| sender != 2) {
+    match collect(&mut takers[0], c, soon(LONG), &mut out, |sender, _| {
+        sender != 2
+    }) {
         Err(ShmError::Rejected { rejected, .. }) => assert_eq!(rejected, TakerSet::EMPTY.with(2)),
         r => panic!("unexpected {r:?}"),
     }
@@ -337,9 +351,7 @@ fn argument_deadline_names_the_missing_teammates() {
     let (_d, _server, mut takers) = setup(run, 4);
     takers[2].publish_arguments(&arguments(run, 2, 0)).unwrap();
     let mut out = [[0u64; crate::ARGUMENT_WORDS]; MAX_TAKERS];
-    let err = takers[0]
-        .collect_arguments(0, soon(SHORT), &mut out, |_, _| true)
-        .unwrap_err();
+    let err = collect(&mut takers[0], 0, soon(SHORT), &mut out, |_, _| true).unwrap_err();
     assert!(err.to_string().contains("taker(s) 1, 3"), "{err}");
 }
 
@@ -378,14 +390,14 @@ fn taker_loop<S: ShmService>(
         let cycle = obs.header.cycle;
         ports.publish_arguments(&arguments(run, me, cycle)).unwrap();
         all[me] = bits_of(me, cycle);
-        ports
-            .collect_arguments(cycle, soon(LONG), &mut all, |s, b| {
-                *b == bits_of(s as usize, cycle)
-            })
-            .unwrap();
+        collect(&mut ports, cycle, soon(LONG), &mut all, |s, b| {
+            *b == bits_of(s as usize, cycle)
+        })
+        .unwrap();
         let msg = ActionMsg::new(
             Header::new(me as u32, run, 0, cycle),
             TakerAction::MarkKeeper(2),
+            Some(1),
             digest(&all[..n]),
         );
         ports.publish_action(&msg).unwrap();

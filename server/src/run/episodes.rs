@@ -9,9 +9,6 @@ use std::path::Path;
 
 pub const HEADER: &str = "episode,start_cycle,end_cycle,duration_cycles,end_reason";
 
-/// Cycles per simulated hour.
-pub const CYCLES_PER_HOUR: u64 = 36_000;
-
 /// Writes `episodes.csv`: the header at creation, then one flushed row per episode.
 #[derive(Debug)]
 pub struct EpisodeWriter<W: Write> {

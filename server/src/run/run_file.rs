@@ -2,11 +2,12 @@
 //! is the one source of truth for every process of a run; unknown keys belong to the takers or
 //! the launcher and are ignored here.
 
-use crate::run::episodes::CYCLES_PER_HOUR;
+use crate::run::serve::ServeSetup;
 use crate::sim::config::{ObservationMode, TakerControl, WorldConfig};
 use aarl_protocol::{RunFileError, RuntimeConfig, load_run_file};
 use serde::Deserialize;
 use std::path::Path;
+use std::sync::atomic::AtomicBool;
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(default)]
@@ -63,6 +64,24 @@ impl ServerRunFile {
 
     /// Cycles to simulate (at least one).
     pub fn cycles(&self) -> u64 {
-        ((self.hours * CYCLES_PER_HOUR as f64).round() as u64).max(1)
+        aarl_protocol::cycles_for_hours(self.hours)
+    }
+
+    /// The run as [`serve_session`](crate::run::serve::serve_session) takes it, with `world`
+    /// from [`ServerRunFile::world_config`].
+    pub fn setup<'a>(
+        &self,
+        world: &'a WorldConfig,
+        out: &'a Path,
+        stop: &'a AtomicBool,
+    ) -> ServeSetup<'a> {
+        ServeSetup {
+            world,
+            seed: self.seed,
+            cycles: self.cycles(),
+            realtime: self.realtime,
+            out,
+            stop,
+        }
     }
 }

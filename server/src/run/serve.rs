@@ -1,11 +1,13 @@
-//! The field server of `aarl run --transport shm`: the run's `config.toml` in, the takers
-//! over iceoryx2, `episodes.csv` and the server's counters (`logs/server-stats.json`) out.
+//! Serving one run: the one place that builds the world, records `episodes.csv` and runs the
+//! session loop, whatever carries the takers' messages. [`serve_session`] is called by the
+//! `aarl-server` process over iceoryx2 ([`serve`]), by the launcher's in-process transport and
+//! by standalone runs; a new transport is a new [`TakerLink`], nothing else.
 
 use crate::run::episodes::{EpisodeStats, EpisodeWriter, write_json_atomic};
 use crate::run::run_file::ServerRunFile;
-use crate::run::session::{self, SessionError, SessionOptions, SessionReport};
+use crate::run::session::{self, SessionError, SessionOptions, SessionReport, TakerLink};
 use crate::run::shm_link::ShmLink;
-use crate::{ConfigError, TakerControl, World};
+use crate::{ConfigError, TakerControl, World, WorldConfig};
 use aarl_protocol::RunFileError;
 use aarl_protocol::shm::{Domain, ServerPorts, ShmError, StatsRecord, WaitStrategy, ipc};
 use serde::{Deserialize, Serialize};
@@ -49,7 +51,55 @@ impl ServeError {
     }
 }
 
-/// Serves one run; returns when the run is over (or `stop` was raised).
+/// One run as the server sees it, whatever the transport.
+#[derive(Debug, Clone, Copy)]
+pub struct ServeSetup<'a> {
+    pub world: &'a WorldConfig,
+    pub seed: u64,
+    /// Cycles to simulate.
+    pub cycles: u64,
+    pub realtime: bool,
+    /// The run folder; `episodes.csv` is written there as episodes end.
+    pub out: &'a Path,
+    /// Raised by a signal handler: the run stops at the next cycle boundary.
+    pub stop: &'a AtomicBool,
+}
+
+/// What a served run produced besides `episodes.csv`.
+#[derive(Debug, Clone, Copy)]
+pub struct Served {
+    pub session: SessionReport,
+    pub episodes: EpisodeStats,
+}
+
+/// Builds the world, runs the session over `link` (`None` when the server's own keepaway
+/// takers play) and writes every finished episode to `out/episodes.csv` as it ends.
+pub fn serve_session(
+    setup: &ServeSetup<'_>,
+    link: Option<&mut dyn TakerLink>,
+) -> Result<Served, ServeError> {
+    setup.world.validate()?;
+    let mut world = World::new(setup.world, setup.seed)?;
+    let csv_path = setup.out.join("episodes.csv");
+    let io = |source| ServeError::Io {
+        path: csv_path.clone(),
+        source,
+    };
+    let file = std::fs::File::create(&csv_path).map_err(io)?;
+    let mut writer = EpisodeWriter::new(BufWriter::new(file)).map_err(io)?;
+    let mut episodes = EpisodeStats::new(setup.cycles);
+    let opts = SessionOptions {
+        cycles: setup.cycles,
+        realtime: setup.realtime,
+        stop: setup.stop,
+    };
+    let session = session::run(&mut world, link, &mut writer, &mut episodes, opts)?;
+    Ok(Served { session, episodes })
+}
+
+/// The `aarl-server` process of `aarl run --transport shm`: the run's `config.toml` in, the
+/// takers over iceoryx2, `episodes.csv` and the server's counters (`logs/server-stats.json`)
+/// out. Returns when the run is over (or `stop` was raised).
 pub fn serve(
     config: &Path,
     run_id: u64,
@@ -57,42 +107,28 @@ pub fn serve(
     stop: &AtomicBool,
 ) -> Result<ServerStats, ServeError> {
     let file = ServerRunFile::load(config)?;
-    let world_config = file.world_config(run_id);
-    world_config.validate()?;
-    let mut world = World::new(&world_config, file.seed)?;
+    let world = file.world_config(run_id);
+    world.validate()?;
+    let setup = file.setup(&world, out, stop);
+    let (session, exchange) = if world.taker_control == TakerControl::Keepaway {
+        (serve_session(&setup, None)?.session, None)
+    } else {
+        let domain = Domain::new(run_id)?;
+        let wait = WaitStrategy::spin_then_block(file.runtime.spin());
+        let mut ports = ServerPorts::<ipc::Service>::create(&domain, world.takers, wait)?;
+        tracing::info!(takers = world.takers, "waiting for the takers");
+        ports.wait_for_takers(file.runtime.handshake_timeout())?;
+        tracing::info!("all takers connected; running {} cycles", setup.cycles);
+        let mut link = ShmLink::new(ports, file.runtime.message_timeout());
+        let served = serve_session(&setup, Some(&mut link))?;
+        (served.session, Some(link.ports().stats().to_record()))
+    };
+    let server_stats = ServerStats { session, exchange };
+    let path = stats_path(out);
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |source| ServeError::Io { path, source }
     };
-    let csv_path = out.join("episodes.csv");
-    let csv_file = std::fs::File::create(&csv_path).map_err(io(&csv_path))?;
-    let mut episodes = EpisodeWriter::new(BufWriter::new(csv_file)).map_err(io(&csv_path))?;
-    let cycles = file.cycles();
-    let mut stats = EpisodeStats::new(cycles);
-    let opts = SessionOptions {
-        cycles,
-        realtime: file.realtime,
-        stop,
-    };
-
-    let (session, exchange) = if world_config.taker_control == TakerControl::Keepaway {
-        (
-            session::run(&mut world, None, &mut episodes, &mut stats, opts)?,
-            None,
-        )
-    } else {
-        let domain = Domain::new(run_id)?;
-        let wait = WaitStrategy::spin_then_block(file.runtime.spin());
-        let mut ports = ServerPorts::<ipc::Service>::create(&domain, world_config.takers, wait)?;
-        tracing::info!(takers = world_config.takers, "waiting for the takers");
-        ports.wait_for_takers(file.runtime.handshake_timeout())?;
-        tracing::info!("all takers connected; running {cycles} cycles");
-        let mut link = ShmLink::new(ports, file.runtime.message_timeout());
-        let report = session::run(&mut world, Some(&mut link), &mut episodes, &mut stats, opts)?;
-        (report, Some(link.ports().stats().to_record()))
-    };
-    let server_stats = ServerStats { session, exchange };
-    let path = stats_path(out);
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(io(dir))?;
     }

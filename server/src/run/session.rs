@@ -6,7 +6,7 @@
 use crate::run::episodes::{EpisodeStats, EpisodeWriter};
 use crate::sim::world::World;
 use crate::{ActionError, TakerControl};
-use aarl_protocol::{ActionMsg, MAX_TAKERS, Observation, TakerAction};
+use aarl_protocol::{ActionMsg, MAX_TAKERS, Observation};
 use std::io::Write;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -63,14 +63,12 @@ pub struct SessionReport {
 pub enum SessionError {
     #[error("the takers did not answer decision cycle {cycle}: {source}")]
     Link { cycle: u64, source: LinkError },
-    #[error("taker {taker} sent an invalid action at cycle {cycle}: {source}")]
+    #[error("taker-{} sent an invalid action at cycle {cycle}: {source}", taker + 1)]
     Action {
         taker: usize,
         cycle: u64,
         source: ActionError,
     },
-    #[error("taker {taker} sent action code {code}, which is not an action of this game")]
-    ActionCode { taker: usize, code: u32 },
     #[error("writing episodes.csv: {0}")]
     Episodes(#[from] std::io::Error),
     #[error("a run with learning takers needs a taker link")]
@@ -129,14 +127,8 @@ pub fn run<W: Write>(
                 if *digest.get_or_insert(msg.grounded_digest) != msg.grounded_digest {
                     disagree = true;
                 }
-                let action = TakerAction::from_code(msg.action, n).map_err(|_| {
-                    SessionError::ActionCode {
-                        taker,
-                        code: msg.action,
-                    }
-                })?;
                 world
-                    .set_taker_action(taker, action)
+                    .set_taker_action(taker, msg)
                     .map_err(|source| SessionError::Action {
                         taker,
                         cycle,
@@ -175,6 +167,7 @@ pub fn run<W: Write>(
 mod tests {
     use super::*;
     use crate::WorldConfig;
+    use aarl_protocol::TakerAction;
 
     /// Every taker always tackles and reports the same digest except taker 1 at odd decisions.
     struct Scripted {
@@ -197,12 +190,12 @@ mod tests {
                 } else {
                     1
                 };
-                *slot = Some(ActionMsg {
-                    header: obs.header,
-                    action: TakerAction::TackleBall.code(),
-                    _pad: 0,
-                    grounded_digest: digest,
-                });
+                *slot = Some(ActionMsg::new(
+                    obs.header,
+                    TakerAction::TackleBall,
+                    None,
+                    digest,
+                ));
             }
             Ok(())
         }

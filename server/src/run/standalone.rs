@@ -1,15 +1,12 @@
 //! Running the server on its own with the keepaway hand-coded takers, recording the run as
 //! the contract says (`episodes.csv` as episodes end, `summary.json` atomically at the end).
 
-use crate::run::episodes::{
-    CYCLES_PER_HOUR, EpisodeStats, EpisodeWriter, Summary, write_json_atomic,
-};
-use crate::sim::config::{ConfigError, ObservationMode, TakerControl, WorldConfig};
+use crate::run::episodes::{Summary, write_json_atomic};
+use crate::run::serve::{ServeError, ServeSetup, serve_session};
+use crate::sim::config::{ObservationMode, TakerControl, WorldConfig};
 use crate::sim::params::Profile;
-use crate::sim::world::World;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::sync::atomic::AtomicBool;
 
 /// What a standalone run is asked to do.
 #[derive(Debug, Clone, PartialEq)]
@@ -46,7 +43,7 @@ impl StandaloneOptions {
 #[derive(Debug, thiserror::Error)]
 pub enum StandaloneError {
     #[error(transparent)]
-    Config(#[from] ConfigError),
+    Serve(#[from] ServeError),
     #[error("hours = {0}: the run length must be a positive number of simulated hours")]
     Hours(f64),
     #[error("{path}: {source}")]
@@ -60,7 +57,8 @@ impl StandaloneError {
     /// Whether the error is the user's input (exit code 2) rather than a failure of the run.
     pub fn is_bad_input(&self) -> bool {
         match self {
-            StandaloneError::Config(_) | StandaloneError::Hours(_) => true,
+            StandaloneError::Serve(e) => e.is_bad_input(),
+            StandaloneError::Hours(_) => true,
             StandaloneError::Io { .. } => false,
         }
     }
@@ -78,23 +76,20 @@ pub fn run(opts: &StandaloneOptions) -> Result<Summary, StandaloneError> {
     if !opts.hours.is_finite() || opts.hours <= 0.0 {
         return Err(StandaloneError::Hours(opts.hours));
     }
-    let total = ((opts.hours * CYCLES_PER_HOUR as f64).round() as u64).max(1);
+    let total = aarl_protocol::cycles_for_hours(opts.hours);
     let config = opts.world_config();
-    let mut world = World::new(&config, opts.seed)?;
     std::fs::create_dir_all(&opts.out).map_err(io_at(&opts.out))?;
-    let csv_path = opts.out.join("episodes.csv");
-    let file = std::fs::File::create(&csv_path).map_err(io_at(&csv_path))?;
-    let mut csv = EpisodeWriter::new(BufWriter::new(file)).map_err(io_at(&csv_path))?;
-    let mut stats = EpisodeStats::new(total);
-
-    let started = Instant::now();
-    for _ in 0..total {
-        if let Some(record) = world.step() {
-            stats.add(&record);
-            csv.write(&record).map_err(io_at(&csv_path))?;
-        }
-    }
-    let wall = started.elapsed().as_secs_f64();
+    let never = AtomicBool::new(false);
+    let setup = ServeSetup {
+        world: &config,
+        seed: opts.seed,
+        cycles: total,
+        realtime: false,
+        out: &opts.out,
+        stop: &never,
+    };
+    let served = serve_session(&setup, None)?;
+    let (stats, wall) = (served.episodes, served.session.wall_seconds);
 
     let summary = Summary {
         takers: opts.takers,
@@ -102,7 +97,7 @@ pub fn run(opts: &StandaloneOptions) -> Result<Summary, StandaloneError> {
         transport: "standalone".into(),
         observation: config.observation.as_str().into(),
         seed: opts.seed,
-        simulated_hours: total as f64 / CYCLES_PER_HOUR as f64,
+        simulated_hours: aarl_protocol::hours_of(total),
         cycles: total,
         episodes: stats.episodes(),
         mean_episode_seconds: stats.mean_seconds(),

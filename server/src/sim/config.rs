@@ -115,6 +115,8 @@ impl WorldConfig {
 pub enum ActionError {
     #[error("taker {taker} does not exist in {takers}-Takeaway (0-based index)")]
     Taker { taker: usize, takers: usize },
-    #[error("MarkKeeper({rank}) is not an action of {takers}-Takeaway (ranks 2..={max})", max = takers + 1)]
-    Rank { rank: u8, takers: usize },
+    #[error(transparent)]
+    Code(#[from] aarl_protocol::ActionCodeError),
+    #[error("MarkKeeper names keeper {keeper}; {takers}-Takeaway has keepers 0..={takers}")]
+    Keeper { keeper: u32, takers: usize },
 }

@@ -11,13 +11,13 @@ use crate::sim::keepers::{self, KeeperMemory, KeeperView};
 use crate::sim::observe;
 use crate::sim::params::Params;
 use crate::sim::physics::{self, Ball, CollisionScratch, MAX_BODIES, Player};
-use crate::sim::prediction::{Predictions, sort_by_key};
+use crate::sim::prediction::Predictions;
 use crate::sim::referee::{self, Referee};
 use crate::sim::rng::Streams;
 use crate::sim::takers::{self, Macro, TakerView};
 use aarl_protocol::{
-    DECISION_PERIOD, EndReason, Header, MAX_KEEPERS, MAX_TAKERS, Observation, SERVER_SENDER,
-    TakerAction,
+    ActionMsg, DECISION_PERIOD, EndReason, Header, MAX_KEEPERS, MAX_TAKERS, Observation,
+    SERVER_SENDER, TakerAction,
 };
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -193,30 +193,26 @@ impl World {
         }
     }
 
-    /// Sets taker `taker`'s macro action, resolving the rank `p` of `MarkKeeper(p)` to the
-    /// keeper that is `p`-th closest to the ball now; that keeper stays the target until the
-    /// next call. Meant for decision cycles ([`World::decision_due`]) in `Learning` mode.
-    pub fn set_taker_action(
-        &mut self,
-        taker: usize,
-        action: TakerAction,
-    ) -> Result<(), ActionError> {
+    /// Sets taker `taker`'s macro action from its action message. `MarkKeeper(p)` marks the
+    /// keeper the message names: the one that was `K_p` in the taker's own view (under
+    /// quantised observations it may not be `K_p` in the true state; the taker acts on what it
+    /// saw). That keeper stays the target until the next call. Meant for decision cycles
+    /// ([`World::decision_due`]) in `Learning` mode.
+    pub fn set_taker_action(&mut self, taker: usize, msg: &ActionMsg) -> Result<(), ActionError> {
         let n = self.n();
         if taker >= n {
             return Err(ActionError::Taker { taker, takers: n });
         }
-        self.macros[taker] = match action {
+        self.macros[taker] = match TakerAction::from_code(msg.action, n)? {
             TakerAction::TackleBall => Macro::TackleBall,
-            TakerAction::MarkKeeper(rank) => {
-                if rank < 2 || rank as usize > n + 1 {
-                    return Err(ActionError::Rank { rank, takers: n });
-                }
-                let mut order = [0usize; MAX_KEEPERS];
-                let (keepers, ball) = (&self.keepers, self.ball.pos);
-                sort_by_key(&mut order[..n + 1], |k| {
-                    (keepers[k].pos - ball).norm_squared()
+            TakerAction::MarkKeeper(_) if (msg.keeper as usize) <= n => {
+                Macro::MarkKeeper(msg.keeper as usize)
+            }
+            TakerAction::MarkKeeper(_) => {
+                return Err(ActionError::Keeper {
+                    keeper: msg.keeper,
+                    takers: n,
                 });
-                Macro::MarkKeeper(order[rank as usize - 1])
             }
         };
         Ok(())
