@@ -6,20 +6,19 @@
 //! - [`learning`]: tile coding, the state vector of Table 1, SARSA(λ) with look-back advice,
 //!   the shaping potentials and checkpoints.
 //!
-//! On top: [`taker`] (one decision, observation to action message, for every transport),
-//! [`strategy`] (which halves a `--strategy` uses), [`run_file`] and [`process`] (the
-//! `aarl-taker` process over iceoryx2). No I/O on the decision path.
+//! On top: [`taker`] (one decision, observation to action message, for every transport; the
+//! [`Strategy`] says which halves it uses), [`run_file`] and [`process`] (the `aarl-taker`
+//! process over iceoryx2). No I/O on the decision path.
 
 pub mod argumentation;
 pub mod learning;
 pub mod process;
 pub mod run_file;
-pub mod strategy;
 pub mod taker;
 
+pub use aarl_protocol::Strategy;
 pub use argumentation::argset::{ArgSetError, ArgumentSet};
 pub use argumentation::engine::{Decision, Engine, EngineError};
 pub use learning::learner_config::LearnerConfig;
 pub use learning::sarsa::{Learner, LearnerError};
-pub use strategy::Strategy;
 pub use taker::{Exchange, Taker, TakerSetup};

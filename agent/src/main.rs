@@ -4,8 +4,6 @@ use aarl_agent::process;
 use clap::Parser;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Arc;
-use std::sync::atomic::AtomicBool;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -29,27 +27,20 @@ struct Cli {
 }
 
 fn main() -> ExitCode {
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
-        )
-        .with_writer(std::io::stderr)
-        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
-        .init();
+    aarl_protocol::process::init_logging();
     let cli = Cli::parse();
     if cli.taker == 0 {
         eprintln!("aarl-taker: --taker is 1-based");
         return ExitCode::from(2);
     }
     let me = cli.taker - 1;
-    let stop = Arc::new(AtomicBool::new(false));
-    for sig in [signal_hook::consts::SIGTERM, signal_hook::consts::SIGINT] {
-        if let Err(e) = signal_hook::flag::register(sig, Arc::clone(&stop)) {
+    let stop = match aarl_protocol::process::stop_flag() {
+        Ok(stop) => stop,
+        Err(e) => {
             eprintln!("aarl-taker: cannot install the signal handler: {e}");
             return ExitCode::from(1);
         }
-    }
+    };
     match process::run(&cli.config, cli.run_id, me, &stop) {
         Ok(stats) => {
             let path = process::stats_path(&cli.out, me);

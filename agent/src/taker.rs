@@ -13,7 +13,7 @@
 
 use crate::argumentation::features::Features;
 use crate::argumentation::scene::Scene;
-use crate::learning::shaping::{Shaping, ShapingConfig, ShapingContext, hand_coded_action};
+use crate::learning::shaping::{self, Shaping, ShapingConfig, ShapingContext, hand_coded_action};
 use crate::learning::state_vector;
 use crate::{ArgumentSet, Engine, Learner, LearnerConfig, Strategy};
 use aarl_protocol::{
@@ -142,7 +142,7 @@ impl Taker {
             exchange,
             engine,
             learner,
-            shaping: strategy.shaping(setup.arguments.c, setup.shaping),
+            shaping: shaping::for_strategy(strategy, setup.arguments.c, setup.shaping),
             step_reward: setup.learner.step_reward,
             end_reward: setup.learner.end_reward,
             observed: None,

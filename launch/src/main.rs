@@ -33,11 +33,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    tracing_subscriber::fmt()
-        .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
-        .with_writer(std::io::stderr)
-        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
-        .init();
+    aarl_protocol::process::init_logging();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(args) => run::main(args),

@@ -89,6 +89,13 @@ impl EndReason {
         }
     }
 
+    /// Parses the `end_reason` column of `episodes.csv`.
+    pub fn from_name(name: &str) -> Option<EndReason> {
+        [EndReason::Taken, EndReason::Out, EndReason::Timeout]
+            .into_iter()
+            .find(|r| r.as_str() == name)
+    }
+
     /// Wire code (0 is reserved for "the episode goes on").
     pub const fn code(self) -> u8 {
         match self {

@@ -10,10 +10,13 @@
 mod action;
 mod message;
 mod observation;
+#[cfg(feature = "process")]
+pub mod process;
 mod runtime;
 pub mod seed;
 pub mod service;
 pub mod shm;
+mod strategy;
 
 pub use action::{ActionCodeError, EndReason, TakerAction};
 pub use message::{
@@ -22,6 +25,7 @@ pub use message::{
 };
 pub use observation::{Body, Observation};
 pub use runtime::{RunFileError, RuntimeConfig, line_of, load_run_file, parse_run_id};
+pub use strategy::{Strategy, UnknownStrategy};
 
 /// Largest supported N in N-Takeaway (N takers, N+1 keepers).
 pub const MAX_TAKERS: usize = 8;

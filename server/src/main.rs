@@ -7,8 +7,6 @@ use aarl_server::run::standalone::{self, StandaloneOptions};
 use clap::Parser;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Arc;
-use std::sync::atomic::AtomicBool;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -57,13 +55,13 @@ struct Cli {
 /// Serves a run of `aarl run`: SIGTERM or SIGINT stop it cooperatively (the takers are told,
 /// finished episodes stay on disk).
 fn serve(config: &std::path::Path, run_id: u64, out: &std::path::Path) -> ExitCode {
-    let stop = Arc::new(AtomicBool::new(false));
-    for sig in [signal_hook::consts::SIGTERM, signal_hook::consts::SIGINT] {
-        if let Err(e) = signal_hook::flag::register(sig, Arc::clone(&stop)) {
+    let stop = match aarl_protocol::process::stop_flag() {
+        Ok(stop) => stop,
+        Err(e) => {
             eprintln!("aarl-server: cannot install the signal handler: {e}");
             return ExitCode::from(1);
         }
-    }
+    };
     match aarl_server::run::serve::serve(config, run_id, out, &stop) {
         Ok(stats) => {
             let s = stats.session;
@@ -92,14 +90,7 @@ fn parse_profile(s: &str) -> Result<Profile, String> {
 }
 
 fn main() -> ExitCode {
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
-        )
-        .with_writer(std::io::stderr)
-        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
-        .init();
+    aarl_protocol::process::init_logging();
     let cli = Cli::parse();
     if let Some(config) = &cli.config {
         let (Some(run_id), Some(out)) = (cli.run_id, &cli.out) else {

@@ -3,15 +3,15 @@
 //! the outcome is deterministic; the statistical comparison of strategies belongs to
 //! `aarl experiment`.
 
-use aarl_tests::{episodes_csv, run_ok};
+use aarl_server::run::episodes::read_episodes;
+use aarl_tests::run_ok;
+use std::path::Path;
 
 /// Mean episode seconds of the episodes ending in each simulated hour.
-fn hourly_means(csv: &str) -> Vec<f64> {
+fn hourly_means(run: &Path) -> Vec<f64> {
     let mut sums: Vec<(f64, u32)> = Vec::new();
-    for line in csv.lines().skip(1) {
-        let f: Vec<&str> = line.split(',').collect();
-        let end: u64 = f[2].parse().unwrap();
-        let duration: f64 = f[3].parse().unwrap();
+    for e in read_episodes(&run.join("episodes.csv")).unwrap() {
+        let (end, duration) = (e.end_cycle, e.duration_cycles as f64);
         // An episode ending on the last cycle of hour h (end = 36,000·(h+1)) belongs to h.
         let hour = (end.saturating_sub(1) / aarl_protocol::CYCLES_PER_HOUR) as usize;
         if sums.len() <= hour {
@@ -41,7 +41,7 @@ fn learns(strategy: &str) {
         dir.path(),
         &[&flags[..], &["--transport", "in-process"]].concat(),
     );
-    let means = hourly_means(&episodes_csv(dir.path()));
+    let means = hourly_means(dir.path());
     assert_eq!(means.len(), 6, "{means:?}");
     let (first, last) = (means[0], means[5]);
     assert!(

@@ -96,7 +96,10 @@ pub enum ArgSetError {
 #[serde(deny_unknown_fields)]
 struct RawSet {
     name: Option<String>,
-    #[allow(dead_code)]
+    #[allow(
+        dead_code,
+        reason = "accepted so argument files can document themselves"
+    )]
     description: Option<String>,
     c: Option<Spanned<f64>>,
     #[serde(default)]
@@ -113,7 +116,10 @@ struct RawArgument {
     value: Option<Spanned<String>>,
     min_angle_deg: Option<Spanned<f64>>,
     min_distance_m: Option<Spanned<f64>>,
-    #[allow(dead_code)]
+    #[allow(
+        dead_code,
+        reason = "accepted so argument files can document themselves"
+    )]
     description: Option<String>,
 }
 

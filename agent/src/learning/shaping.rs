@@ -22,7 +22,7 @@
 
 use crate::argumentation::features::Features;
 use crate::argumentation::scene::{Point, Scene, dist};
-use aarl_protocol::{MAX_TAKERS, TakerAction};
+use aarl_protocol::{MAX_TAKERS, Strategy, TakerAction};
 use serde::{Deserialize, Serialize};
 
 /// What a potential function may look at for taker `me`.
@@ -55,6 +55,23 @@ impl Shaping for ArgumentationShaping {
     fn potentials(&mut self, ctx: &ShapingContext<'_>, out: &mut [f64]) {
         crate::argumentation::potential::fill(ctx.recommended, self.c, out);
     }
+}
+
+/// The potential function of a shaped learner (`c` is Eq. 1's constant from the argument set).
+/// `None` for plain SARSA(λ), which is exactly a learner without a potential, and for the
+/// strategies that do not learn. Allocates once, at setup.
+pub fn for_strategy(
+    strategy: Strategy,
+    c: f64,
+    config: &ShapingConfig,
+) -> Option<Box<dyn Shaping>> {
+    Some(match strategy {
+        Strategy::Aarl => Box::new(ArgumentationShaping { c }),
+        Strategy::Separation => Box::new(config.separation),
+        Strategy::Role => Box::new(config.role),
+        Strategy::Combined => Box::new(CombinedShaping::new(config.separation, config.role)),
+        Strategy::Sarsa | Strategy::HandCoded | Strategy::Keepaway => return None,
+    })
 }
 
 /// The paper's hand-coded taker (§5): perform the recommended action, else tackle.
@@ -269,6 +286,16 @@ mod tests {
         );
         // A recommendation outside this game's actions is ignored, not a panic.
         assert_eq!(phi(&mut s, 1, Some(TakerAction::MarkKeeper(7))), [0.0; 3]);
+    }
+
+    #[test]
+    fn only_shaped_learners_have_a_potential() {
+        for s in Strategy::ALL {
+            assert_eq!(
+                for_strategy(s, 2.0, &ShapingConfig::default()).is_some(),
+                s.is_learning() && s != Strategy::Sarsa
+            );
+        }
     }
 
     #[test]

@@ -98,7 +98,7 @@ pub fn prepare(out: &Path, plan: &Plan) -> Result<(Vec<RunSpec>, Vec<Job>), Jobs
                     summary.strategy, series.strategy
                 ));
             }
-            if summary.takers != series.takers {
+            if summary.takers != series.takers as usize {
                 what.push(format!(
                     "{} takers instead of {}",
                     summary.takers, series.takers
@@ -140,7 +140,7 @@ pub fn prepare(out: &Path, plan: &Plan) -> Result<(Vec<RunSpec>, Vec<Job>), Jobs
         flag("--hours", series.hours.to_string());
         flag("--seed", spec.seed.to_string());
         if let Some(t) = plan.transport {
-            flag("--transport", t.as_str().into());
+            flag("--transport", t.name().into());
         }
         args.extend([
             "--config".into(),
@@ -371,7 +371,7 @@ fn run_one(program: &Path, job: &Job, stop: &AtomicBool, started: impl FnOnce(u3
             ),
         },
         Ok(_) if stop.load(Ordering::SeqCst) => return Outcome::Interrupted,
-        Ok(s) => (describe(s), s.code() == Some(EXIT_BAD_INPUT)),
+        Ok(s) => (crate::run::describe(s), s.code() == Some(EXIT_BAD_INPUT)),
     };
     failed(format!("{why}{}", tail(&log_path)), bad_input)
 }
@@ -383,15 +383,6 @@ fn terminate(pid: u32) {
             nix::unistd::Pid::from_raw(pid),
             nix::sys::signal::Signal::SIGTERM,
         );
-    }
-}
-
-fn describe(status: std::process::ExitStatus) -> String {
-    use std::os::unix::process::ExitStatusExt;
-    match (status.code(), status.signal()) {
-        (Some(code), _) => format!("exit code {code}"),
-        (None, Some(sig)) => format!("killed by signal {sig}"),
-        _ => "unknown exit status".into(),
     }
 }
 

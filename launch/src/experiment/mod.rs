@@ -13,7 +13,6 @@ mod stats;
 use plan::{Overrides, Plan, Preset, Transport};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
@@ -74,11 +73,8 @@ pub fn main(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
     let parallel = args.jobs.unwrap_or_else(|| default_jobs(&plan, cores));
     let exe = std::env::current_exe()
         .map_err(|e| anyhow::anyhow!("cannot find the aarl executable: {e}"))?;
-    let stop = Arc::new(AtomicBool::new(false));
-    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register(sig, Arc::clone(&stop))
-            .map_err(|e| anyhow::anyhow!("cannot install the Ctrl-C handler: {e}"))?;
-    }
+    let stop = aarl_protocol::process::stop_flag()
+        .map_err(|e| anyhow::anyhow!("cannot install the Ctrl-C handler: {e}"))?;
     run_experiment(&plan, &out, &exe, parallel, &stop)
 }
 

@@ -3,23 +3,12 @@
 //! runs. The presets are TOML files too (`launch/assets/experiments/`), parsed by the same code,
 //! so a user can copy one and edit it.
 
+use aarl_agent::Strategy;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use toml::{Spanned, Table, Value};
 
-/// Every strategy `aarl run --strategy` accepts.
-pub const STRATEGIES: [&str; 7] = [
-    "aarl",
-    "sarsa",
-    "hand-coded",
-    "keepaway",
-    "separation",
-    "role",
-    "combined",
-];
-/// Strategies that do not learn: their level is constant, drawn as a horizontal line.
-pub const FIXED_STRATEGIES: [&str; 2] = ["hand-coded", "keepaway"];
 /// The strategy compared against every other one in the report.
 pub const REFERENCE_STRATEGY: &str = "aarl";
 /// `[run]` keys that the experiment sets per run through `aarl run` flags.
@@ -54,21 +43,7 @@ impl Preset {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "kebab-case")]
-pub enum Transport {
-    Shm,
-    InProcess,
-}
-
-impl Transport {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Transport::Shm => "shm",
-            Transport::InProcess => "in-process",
-        }
-    }
-}
+pub use crate::run::Transport;
 
 /// A level a learner's curve has to reach: seconds of mean episode duration, or the level of
 /// another strategy of the same panel (e.g. the hand-coded takers).
@@ -384,7 +359,9 @@ fn parse(text: &str, file: &str, default_name: &str, ov: Overrides) -> Result<Pl
     let mut series = Vec::new();
     for &n in &takers {
         for strategy in &strategies {
-            let learning = !FIXED_STRATEGIES.contains(&strategy.as_str());
+            let learning = strategy
+                .parse::<Strategy>()
+                .is_ok_and(Strategy::is_learning);
             let swept = sweep_only
                 .as_ref()
                 .is_none_or(|only| only.contains(strategy));
@@ -478,7 +455,7 @@ fn parse(text: &str, file: &str, default_name: &str, ov: Overrides) -> Result<Pl
 }
 
 fn check_strategy(src: &Source<'_>, s: &Spanned<String>) -> Result<(), PlanError> {
-    if STRATEGIES.contains(&s.get_ref().as_str()) {
+    if s.get_ref().parse::<Strategy>().is_ok() {
         Ok(())
     } else {
         Err(src.at(
@@ -486,7 +463,7 @@ fn check_strategy(src: &Source<'_>, s: &Spanned<String>) -> Result<(), PlanError
             format!(
                 "unknown strategy `{}` (expected one of: {})",
                 s.get_ref(),
-                STRATEGIES.join(", ")
+                Strategy::NAMES.join(", ")
             ),
         ))
     }

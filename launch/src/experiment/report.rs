@@ -182,7 +182,7 @@ pub fn summarise(
         seeds: [plan.base_seed, plan.base_seed + u64::from(plan.runs) - 1],
         bin_hours: plan.bin_hours,
         final_fraction: plan.final_fraction,
-        transport: plan.transport.map(|t| t.as_str().to_string()),
+        transport: plan.transport.map(|t| t.name().to_string()),
         runs_planned: plan.series.len() * plan.runs as usize,
         runs_completed: completed,
         runs_failed: failed,

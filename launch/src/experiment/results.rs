@@ -1,29 +1,13 @@
 //! What a finished run left in its folder: `summary.json` (written atomically at the end, so
 //! its presence marks a complete run) and `episodes.csv`.
 
-use serde::Deserialize;
+use aarl_server::run::episodes;
 use std::path::Path;
 
 pub const SUMMARY: &str = "summary.json";
 pub const EPISODES: &str = "episodes.csv";
-const EPISODES_HEADER: [&str; 5] = [
-    "episode",
-    "start_cycle",
-    "end_cycle",
-    "duration_cycles",
-    "end_reason",
-];
 
-/// The `summary.json` fields the experiment uses (the file holds more).
-#[derive(Debug, Clone, Deserialize)]
-pub struct RunSummary {
-    pub takers: u32,
-    pub strategy: String,
-    pub seed: u64,
-    pub simulated_hours: f64,
-    pub cycles: u64,
-    pub wall_seconds: f64,
-}
+pub use crate::run::RunSummary;
 
 /// One finished episode, as the experiment needs it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -47,12 +31,8 @@ pub enum DataError {
     },
     #[error("{file}: {message}")]
     Json { file: String, message: String },
-    #[error("{file}:{line}: {message}")]
-    Csv {
-        file: String,
-        line: u64,
-        message: String,
-    },
+    #[error(transparent)]
+    Episodes(#[from] episodes::ReadEpisodesError),
 }
 
 /// The summary of a complete run, or `None` when the folder holds none (or an unreadable one,
@@ -74,61 +54,19 @@ pub fn read_summary(path: &Path) -> Result<RunSummary, DataError> {
 }
 
 pub fn read_episodes(path: &Path) -> Result<Vec<Episode>, DataError> {
-    let file = path.display().to_string();
-    let mut reader = csv::Reader::from_path(path).map_err(|e| csv_error(&file, &e))?;
-    let header = reader.headers().map_err(|e| csv_error(&file, &e))?;
-    if header.iter().ne(EPISODES_HEADER) {
-        return Err(DataError::Csv {
-            file,
-            line: 1,
-            message: format!(
-                "header is `{}`, expected `{}`",
-                header.iter().collect::<Vec<_>>().join(","),
-                EPISODES_HEADER.join(",")
-            ),
-        });
-    }
-    let mut out = Vec::new();
-    for record in reader.records() {
-        let record = record.map_err(|e| csv_error(&file, &e))?;
-        let line = record.position().map_or(0, csv::Position::line);
-        let field = |i: usize| -> Result<u64, DataError> {
-            record
-                .get(i)
-                .and_then(|v| v.parse().ok())
-                .ok_or_else(|| DataError::Csv {
-                    file: file.clone(),
-                    line,
-                    message: format!("`{}` is not a cycle count", record.get(i).unwrap_or("")),
-                })
-        };
-        out.push(Episode {
-            end_cycle: field(2)?,
-            duration_cycles: field(3)?,
-        });
-    }
-    Ok(out)
+    Ok(episodes::read_episodes(path)?
+        .iter()
+        .map(|r| Episode {
+            end_cycle: r.end_cycle,
+            duration_cycles: r.duration_cycles,
+        })
+        .collect())
 }
 
 pub fn load_run(dir: &Path) -> Result<RunData, DataError> {
     let summary = read_summary(&dir.join(SUMMARY))?;
     let episodes = read_episodes(&dir.join(EPISODES))?;
     Ok(RunData { summary, episodes })
-}
-
-fn csv_error(file: &str, e: &csv::Error) -> DataError {
-    let line = e.position().map_or(0, csv::Position::line);
-    match e.kind() {
-        csv::ErrorKind::Io(io) => DataError::Io {
-            file: file.into(),
-            source: std::io::Error::new(io.kind(), io.to_string()),
-        },
-        _ => DataError::Csv {
-            file: file.into(),
-            line,
-            message: e.to_string(),
-        },
-    }
 }
 
 /// The `end_cycle` of the last complete line of a growing `episodes.csv`, read from its tail

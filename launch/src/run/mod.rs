@@ -7,6 +7,8 @@ mod summary;
 mod supervise;
 
 pub use config::{RunConfig, Transport};
+pub use summary::RunSummary;
+pub use supervise::describe;
 
 use aarl_agent::process::{self as taker_process, TakerStats};
 use aarl_agent::run_file::TakerRunFile;
@@ -33,7 +35,7 @@ pub struct RunArgs {
     #[arg(long)]
     pub takers: Option<usize>,
     /// Taker strategy [default: aarl].
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = parse_strategy())]
     pub strategy: Option<Strategy>,
     /// Simulated hours (36,000 cycles each) [default: 1].
     #[arg(long)]
@@ -66,6 +68,13 @@ pub struct RunArgs {
     /// Run folder [default: runs/<strategy>-<N>t-s<seed>-<timestamp>/].
     #[arg(long)]
     pub out: Option<PathBuf>,
+}
+
+/// `--strategy`, listing the contract's names in `--help` and in errors.
+fn parse_strategy() -> impl clap::builder::TypedValueParser<Value = Strategy> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(Strategy::NAMES)
+        .try_map(|name| name.parse::<Strategy>())
 }
 
 fn parse_observation(s: &str) -> Result<ObservationMode, String> {
@@ -117,11 +126,8 @@ pub fn main(args: RunArgs) -> anyhow::Result<ExitCode> {
         }
     };
     let out = args.out.clone().unwrap_or_else(|| config.default_out());
-    let interrupted = Arc::new(AtomicBool::new(false));
-    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register(sig, Arc::clone(&interrupted))
-            .context("installing the signal handler")?;
-    }
+    let interrupted =
+        aarl_protocol::process::stop_flag().context("installing the signal handler")?;
     let outcome = execute(&config, &out, &interrupted)?;
     match outcome {
         RunEnd::Done(summary) => {
@@ -162,7 +168,7 @@ pub fn main(args: RunArgs) -> anyhow::Result<ExitCode> {
 /// How a run ended.
 #[derive(Debug)]
 pub enum RunEnd {
-    Done(Box<summary::RunSummary>),
+    Done(Box<RunSummary>),
     Interrupted,
     Failed(String),
 }

@@ -4,14 +4,16 @@
 use super::config::RunConfig;
 use aarl_agent::process::TakerStats;
 use aarl_protocol::shm::{ExchangeStats, MessageSummary};
-use aarl_server::EpisodeRecord;
-use aarl_server::run::episodes::{EndCounts, EpisodeStats};
+use aarl_server::run::episodes::{EndCounts, EpisodeStats, read_episodes};
 use aarl_server::run::session::SessionReport;
-use anyhow::Context;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-#[derive(Debug, Clone, Serialize)]
+/// `summary.json` of a run (the contract's fields). Written atomically at the end of a run, so
+/// its presence marks a complete one; `aarl experiment` reads it back (fields an older file
+/// lacks read as their defaults).
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(default)]
 pub struct RunSummary {
     pub takers: usize,
     pub strategy: String,
@@ -38,36 +40,13 @@ pub struct RunSummary {
     pub messages: MessageSummary,
 }
 
-/// Reads `episodes.csv` back (the shm server wrote it) into episode statistics.
+/// Reads `episodes.csv` back (the server wrote it) into episode statistics.
 pub fn episode_stats(path: &Path, total_cycles: u64) -> anyhow::Result<EpisodeStats> {
     let mut stats = EpisodeStats::new(total_cycles);
-    let mut reader = csv::Reader::from_path(path).with_context(|| path.display().to_string())?;
-    for (i, row) in reader.deserialize::<EpisodeRow>().enumerate() {
-        let row = row.with_context(|| format!("{}:{}", path.display(), i + 2))?;
-        let reason = match row.end_reason.as_str() {
-            "taken" => aarl_protocol::EndReason::Taken,
-            "out" => aarl_protocol::EndReason::Out,
-            "timeout" => aarl_protocol::EndReason::Timeout,
-            other => anyhow::bail!("{}:{}: unknown end_reason {other:?}", path.display(), i + 2),
-        };
-        stats.add(&EpisodeRecord {
-            episode: row.episode,
-            start_cycle: row.start_cycle,
-            end_cycle: row.end_cycle,
-            duration_cycles: row.duration_cycles,
-            reason,
-        });
+    for record in read_episodes(path)? {
+        stats.add(&record);
     }
     Ok(stats)
-}
-
-#[derive(Debug, serde::Deserialize)]
-struct EpisodeRow {
-    episode: u64,
-    start_cycle: u64,
-    end_cycle: u64,
-    duration_cycles: u64,
-    end_reason: String,
 }
 
 /// Everything the summary is computed from.

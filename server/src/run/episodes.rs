@@ -8,6 +8,88 @@ use std::io::{self, Write};
 use std::path::Path;
 
 pub const HEADER: &str = "episode,start_cycle,end_cycle,duration_cycles,end_reason";
+const COLUMNS: [&str; 5] = [
+    "episode",
+    "start_cycle",
+    "end_cycle",
+    "duration_cycles",
+    "end_reason",
+];
+
+/// An `episodes.csv` that cannot be read back; names the file and the line.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadEpisodesError {
+    #[error("{file}: {source}")]
+    Io {
+        file: String,
+        source: std::io::Error,
+    },
+    #[error("{file}:{line}: {message}")]
+    Csv {
+        file: String,
+        line: u64,
+        message: String,
+    },
+}
+
+/// Reads an `episodes.csv` back, checking the header and every field.
+pub fn read_episodes(path: &Path) -> Result<Vec<EpisodeRecord>, ReadEpisodesError> {
+    let file = path.display().to_string();
+    let csv_error = |e: csv::Error| {
+        let line = e.position().map_or(0, csv::Position::line);
+        let message = e.to_string();
+        match e.into_kind() {
+            csv::ErrorKind::Io(source) => ReadEpisodesError::Io {
+                file: file.clone(),
+                source,
+            },
+            _ => ReadEpisodesError::Csv {
+                file: file.clone(),
+                line,
+                message,
+            },
+        }
+    };
+    let mut reader = csv::Reader::from_path(path).map_err(csv_error)?;
+    let header = reader.headers().map_err(csv_error)?;
+    if header.iter().ne(COLUMNS) {
+        return Err(ReadEpisodesError::Csv {
+            file,
+            line: 1,
+            message: format!(
+                "header is `{}`, expected `{HEADER}`",
+                header.iter().collect::<Vec<_>>().join(",")
+            ),
+        });
+    }
+    let mut out = Vec::new();
+    for record in reader.records() {
+        let record = record.map_err(csv_error)?;
+        let line = record.position().map_or(0, csv::Position::line);
+        let bad = |what: &str, i: usize| ReadEpisodesError::Csv {
+            file: file.clone(),
+            line,
+            message: format!("`{}` is not {what}", record.get(i).unwrap_or("")),
+        };
+        let count = |i: usize| -> Result<u64, ReadEpisodesError> {
+            record
+                .get(i)
+                .and_then(|v| v.parse().ok())
+                .ok_or_else(|| bad("a count", i))
+        };
+        out.push(EpisodeRecord {
+            episode: count(0)?,
+            start_cycle: count(1)?,
+            end_cycle: count(2)?,
+            duration_cycles: count(3)?,
+            reason: record
+                .get(4)
+                .and_then(EndReason::from_name)
+                .ok_or_else(|| bad("an end reason (taken, out, timeout)", 4))?,
+        });
+    }
+    Ok(out)
+}
 
 /// Writes `episodes.csv`: the header at creation, then one flushed row per episode.
 #[derive(Debug)]
@@ -174,6 +256,30 @@ mod tests {
             text,
             "episode,start_cycle,end_cycle,duration_cycles,end_reason\n0,0,131,131,taken\n1,131,170,39,out\n"
         );
+    }
+
+    #[test]
+    fn rows_read_back_and_bad_rows_name_their_line() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("episodes.csv");
+        let mut w = EpisodeWriter::new(std::fs::File::create(&path).unwrap()).unwrap();
+        let rows = [
+            rec(0, 0, 131, EndReason::Taken),
+            rec(1, 131, 170, EndReason::Out),
+        ];
+        for r in &rows {
+            w.write(r).unwrap();
+        }
+        assert_eq!(read_episodes(&path).unwrap(), rows);
+        std::fs::write(&path, format!("{HEADER}\n0,0,5,5,taken\n1,5,9,x,out\n")).unwrap();
+        let e = read_episodes(&path).unwrap_err().to_string();
+        assert!(e.ends_with("episodes.csv:3: `x` is not a count"), "{e}");
+        std::fs::write(&path, format!("{HEADER}\n0,0,5,5,lost\n")).unwrap();
+        let e = read_episodes(&path).unwrap_err().to_string();
+        assert!(e.contains(":2: `lost` is not an end reason"), "{e}");
+        std::fs::write(&path, "a,b\n").unwrap();
+        let e = read_episodes(&path).unwrap_err().to_string();
+        assert!(e.contains(":1: header is `a,b`"), "{e}");
     }
 
     #[test]

@@ -4,7 +4,7 @@
 
 use crate::run::serve::ServeSetup;
 use crate::sim::config::{ObservationMode, TakerControl, WorldConfig};
-use aarl_protocol::{RunFileError, RuntimeConfig, load_run_file};
+use aarl_protocol::{RunFileError, RuntimeConfig, Strategy, load_run_file};
 use serde::Deserialize;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
@@ -13,7 +13,7 @@ use std::sync::atomic::AtomicBool;
 #[serde(default)]
 pub struct ServerRunFile {
     pub takers: usize,
-    pub strategy: String,
+    pub strategy: Strategy,
     pub hours: f64,
     pub seed: u64,
     pub realtime: bool,
@@ -28,7 +28,7 @@ impl Default for ServerRunFile {
         let world = WorldConfig::default();
         ServerRunFile {
             takers: world.takers,
-            strategy: "aarl".into(),
+            strategy: Strategy::default(),
             hours: 1.0,
             seed: 0,
             realtime: false,
@@ -52,7 +52,7 @@ impl ServerRunFile {
             takers: self.takers,
             field: self.field,
             observation: self.observation,
-            taker_control: if self.strategy == "keepaway" {
+            taker_control: if self.strategy == Strategy::Keepaway {
                 TakerControl::Keepaway
             } else {
                 TakerControl::Learning

@@ -93,7 +93,7 @@ pub fn run(opts: &StandaloneOptions) -> Result<Summary, StandaloneError> {
 
     let summary = Summary {
         takers: opts.takers,
-        strategy: "keepaway".into(),
+        strategy: aarl_protocol::Strategy::Keepaway.name().into(),
         transport: "standalone".into(),
         observation: config.observation.as_str().into(),
         seed: opts.seed,

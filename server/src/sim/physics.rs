@@ -33,7 +33,10 @@ pub const MAX_BODIES: usize = 1 + aarl_protocol::MAX_KEEPERS + aarl_protocol::MA
 pub const COLLISION_EPS: f64 = 1e-6;
 
 /// rcssserver `MPObject::_inc` for one body: returns nothing, updates `pos`, `vel`, `accel`.
-#[allow(clippy::too_many_arguments)]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "mirrors rcssserver's MPObject::_inc, one argument per term; called in the inner loop"
+)]
 pub fn integrate(
     pos: &mut V2,
     vel: &mut V2,

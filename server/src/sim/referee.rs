@@ -22,7 +22,10 @@ pub struct Referee {
 impl Referee {
     /// Checks the post-move state. `elapsed` is the number of cycles since the episode
     /// began, including this one.
-    #[allow(clippy::too_many_arguments)]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the referee reads every part of the post-move state KeepawayRef reads"
+    )]
     pub fn check(
         &mut self,
         p: &Params,

@@ -1,14 +1,12 @@
-//! The taker strategies of `--strategy` (interface.md): which ones learn, which need the
-//! argument exchange, and which potential function a learning one uses.
+//! The taker strategies of `--strategy` (interface.md), a key of the run's `config.toml` that
+//! every process reads: which ones learn and which need the argument exchange. The potential a
+//! learning strategy uses is the agent's business (`aarl_agent::learning::shaping`).
 
-use crate::learning::shaping::{ArgumentationShaping, CombinedShaping, Shaping, ShapingConfig};
 use serde::{Deserialize, Serialize};
 
 /// A taker strategy; names are the contract's (`aarl`, `sarsa`, `hand-coded`, `keepaway`,
 /// `separation`, `role`, `combined`).
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize, clap::ValueEnum,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Strategy {
     /// SARSA(λ) with the argumentation potential of Eq. 1 through look-back advice.
@@ -46,16 +44,19 @@ impl Strategy {
         Strategy::Combined,
     ];
 
+    /// The contract's names, in [`Strategy::ALL`] order.
+    pub const NAMES: [&'static str; 7] = [
+        "aarl",
+        "sarsa",
+        "hand-coded",
+        "keepaway",
+        "separation",
+        "role",
+        "combined",
+    ];
+
     pub fn name(self) -> &'static str {
-        match self {
-            Strategy::Aarl => "aarl",
-            Strategy::Sarsa => "sarsa",
-            Strategy::HandCoded => "hand-coded",
-            Strategy::Keepaway => "keepaway",
-            Strategy::Separation => "separation",
-            Strategy::Role => "role",
-            Strategy::Combined => "combined",
-        }
+        Strategy::NAMES[self as usize]
     }
 
     /// Whether the takers run SARSA(λ) learners.
@@ -66,19 +67,6 @@ impl Strategy {
     /// Whether the takers build the SCAF from exchanged arguments each decision.
     pub fn uses_arguments(self) -> bool {
         matches!(self, Strategy::Aarl | Strategy::HandCoded)
-    }
-
-    /// The potential function of a shaped learner (`c` is Eq. 1's constant from the argument
-    /// set). `None` for plain SARSA(λ), which is exactly a learner without a potential, and
-    /// for the strategies that do not learn. Allocates once, at setup.
-    pub fn shaping(self, c: f64, config: &ShapingConfig) -> Option<Box<dyn Shaping>> {
-        Some(match self {
-            Strategy::Aarl => Box::new(ArgumentationShaping { c }),
-            Strategy::Separation => Box::new(config.separation),
-            Strategy::Role => Box::new(config.role),
-            Strategy::Combined => Box::new(CombinedShaping::new(config.separation, config.role)),
-            Strategy::Sarsa | Strategy::HandCoded | Strategy::Keepaway => return None,
-        })
     }
 }
 
@@ -102,19 +90,20 @@ impl std::str::FromStr for Strategy {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use clap::ValueEnum;
+
+    #[derive(Deserialize)]
+    struct Key {
+        strategy: Strategy,
+    }
 
     #[test]
-    fn names_agree_across_clap_serde_and_from_str() {
-        for s in Strategy::ALL {
-            assert_eq!(s.to_possible_value().unwrap().get_name(), s.name());
-            assert_eq!(
-                serde_json::to_string(&s).unwrap(),
-                format!("\"{}\"", s.name())
-            );
+    fn names_agree_across_serde_and_from_str() {
+        for (i, s) in Strategy::ALL.into_iter().enumerate() {
+            assert_eq!(s as usize, i, "ALL is in declaration order");
+            let key: Key = toml::from_str(&format!("strategy = \"{}\"", s.name())).unwrap();
+            assert_eq!(key.strategy, s, "serde's kebab-case is the contract's name");
             assert_eq!(s.name().parse::<Strategy>().unwrap(), s);
         }
-        assert_eq!(Strategy::value_variants().len(), Strategy::ALL.len());
         assert!("Hand-Coded".parse::<Strategy>().is_err());
         assert_eq!(Strategy::default(), Strategy::Aarl);
     }
@@ -132,11 +121,5 @@ mod tests {
             .filter(|s| s.uses_arguments())
             .collect();
         assert_eq!(args, [Aarl, HandCoded]);
-        for s in Strategy::ALL {
-            assert_eq!(
-                s.shaping(2.0, &ShapingConfig::default()).is_some(),
-                s.is_learning() && s != Sarsa
-            );
-        }
     }
 }
