@@ -5,7 +5,10 @@
 use crate::run_file::{RunFileError, TakerRunFile};
 use crate::taker::{Taker, TakerCounters, TakerError};
 use aarl_protocol::Observation;
-use aarl_protocol::shm::{Domain, Received, ShmError, StatsRecord, TakerPorts, WaitStrategy, ipc};
+use aarl_protocol::shm::{
+    CollectError, Domain, OpenError, ReceiveError, Received, SendError, StatsRecord, TakerPorts,
+    WaitStrategy, ipc,
+};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -32,8 +35,14 @@ pub enum ProcessError {
     RunFile(#[from] RunFileError),
     #[error(transparent)]
     Taker(#[from] TakerError),
+    #[error("opening the shared-memory ports: {0}")]
+    Open(#[from] OpenError),
     #[error(transparent)]
-    Shm(#[from] ShmError),
+    Receive(#[from] ReceiveError),
+    #[error(transparent)]
+    Send(#[from] SendError),
+    #[error(transparent)]
+    Collect(#[from] CollectError),
     #[error("{path}: {source}")]
     Io {
         path: PathBuf,
@@ -75,7 +84,7 @@ pub fn run(
             let slice = (Instant::now() + STOP_CHECK).min(give_up);
             match ports.receive_observation(slice, &mut obs) {
                 Ok(r) => break r,
-                Err(ShmError::NoObservation { .. })
+                Err(ReceiveError::Timeout { .. })
                     if Instant::now() < give_up && !stop.load(Ordering::Relaxed) => {}
                 Err(e) => return Err(e.into()),
             }

@@ -9,7 +9,7 @@
 
 use aarl_protocol::shm::ShmService;
 use aarl_protocol::shm::{
-    Domain, Received, ServerPorts, ShmError, TakerPorts, WaitStrategy, ipc, local,
+    Domain, ReceiveError, Received, ServerPorts, TakerPorts, WaitStrategy, ipc, local,
     remove_domain_resources,
 };
 use aarl_protocol::{
@@ -96,7 +96,7 @@ fn round<S: ShmService>(
         .collect_actions(cycle, Instant::now() + LONG, &mut out)
         .unwrap();
     let timeout = takers[0].receive_observation(Instant::now() + Duration::from_micros(50), obs);
-    assert!(matches!(timeout, Err(ShmError::NoObservation { .. })));
+    assert!(matches!(timeout, Err(ReceiveError::Timeout { .. })));
 }
 
 const N: usize = 3;

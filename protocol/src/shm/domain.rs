@@ -1,4 +1,4 @@
-use super::ShmError;
+use super::{IpcError, OpenError};
 use crate::service::domain_prefix;
 use iceoryx2::config::Config;
 use iceoryx2::node::{Node, NodeBuilder, node_name::NodeName};
@@ -22,18 +22,18 @@ pub struct Domain {
 }
 
 impl Domain {
-    pub fn new(run_id: u64) -> Result<Domain, ShmError> {
+    pub fn new(run_id: u64) -> Result<Domain, OpenError> {
         let prefix = domain_prefix(run_id);
         let root = Path::new(ROOT_BASE).join(&prefix);
         // `Config::default()`, not `global_config()`: a stray iceoryx2.toml in the working or
         // home directory must not change a run.
         let mut config = Config::default();
-        config.global.prefix = FileName::new(prefix.as_bytes()).map_err(|e| ShmError::Domain {
+        config.global.prefix = FileName::new(prefix.as_bytes()).map_err(|e| OpenError::Domain {
             run_id,
             detail: format!("prefix {prefix:?}: {e:?}"),
         })?;
         let root_text = format!("{}/", root.display());
-        let root_path = IoxPath::new(root_text.as_bytes()).map_err(|e| ShmError::Domain {
+        let root_path = IoxPath::new(root_text.as_bytes()).map_err(|e| OpenError::Domain {
             run_id,
             detail: format!("root path {root_text:?}: {e:?}"),
         })?;
@@ -73,14 +73,14 @@ impl Domain {
 
     /// A node in this domain. Signal handling is disabled: the binaries own signals, and every
     /// wait in this crate is bounded instead.
-    pub fn node<S: iceoryx2::service::Service>(&self, name: &str) -> Result<Node<S>, ShmError> {
-        let node_name = NodeName::new(name).map_err(|e| ShmError::ipc("name node", name, e))?;
+    pub fn node<S: iceoryx2::service::Service>(&self, name: &str) -> Result<Node<S>, IpcError> {
+        let node_name = NodeName::new(name).map_err(|e| IpcError::new("name node", name, e))?;
         NodeBuilder::new()
             .name(&node_name)
             .config(&self.config)
             .signal_handling_mode(SignalHandlingMode::Disabled)
             .create::<S>()
-            .map_err(|e| ShmError::ipc("create node", name, e))
+            .map_err(|e| IpcError::new("create node", name, e))
     }
 
     /// Removes every file of this domain; see [`remove_domain_resources`].

@@ -1,22 +1,79 @@
+//! What can go wrong in the transport, one enum per operation (in the manner of iceoryx2's
+//! own `PublisherCreateError` and siblings), so a caller matches only what its call can
+//! return. Bad *messages* are not errors: they are rejected and counted in
+//! [`super::Rejections`]; these are failures the caller must act on.
+
 use super::TakerSet;
 use crate::MAX_TAKERS;
 use std::time::Duration;
 
-/// What went wrong in the transport. Bad *messages* are not errors (they are rejected and
-/// counted in [`super::Rejections`]); these are failures the caller must act on.
+/// An iceoryx2 call failed; `detail` is iceoryx2's own error.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("iceoryx2 could not {action} `{what}`: {detail}")]
+pub struct IpcError {
+    pub action: &'static str,
+    pub what: String,
+    pub detail: String,
+}
+
+impl IpcError {
+    /// Wraps an iceoryx2 error (only called on the error path, so the strings cost nothing
+    /// on success).
+    pub(crate) fn new(action: &'static str, what: &str, error: impl std::fmt::Debug) -> IpcError {
+        IpcError {
+            action,
+            what: what.to_owned(),
+            detail: format!("{error:?}"),
+        }
+    }
+}
+
+/// Opening a run's domain or a participant's ports failed.
 #[derive(Debug, thiserror::Error)]
-pub enum ShmError {
-    /// An iceoryx2 call failed; `detail` is iceoryx2's own error.
-    #[error("iceoryx2 could not {action} `{what}`: {detail}")]
-    Ipc {
-        action: &'static str,
-        what: String,
-        detail: String,
-    },
+pub enum OpenError {
+    #[error(transparent)]
+    Ipc(#[from] IpcError),
     #[error("{got} takers requested; 1..={MAX_TAKERS} are supported")]
     Takers { got: usize },
     #[error("taker index {me} is outside 0..{takers}")]
     TakerIndex { me: usize, takers: usize },
+    #[error("no shared-memory domain path for run {run_id:#x}: {detail}")]
+    Domain { run_id: u64, detail: String },
+}
+
+/// The server's wait for every taker's hello.
+#[derive(Debug, thiserror::Error)]
+pub enum HandshakeError {
+    #[error(transparent)]
+    Ipc(#[from] IpcError),
+    #[error("timed out after {waited:?} waiting for the takers' hello: missing taker(s) {missing}")]
+    Timeout { missing: TakerSet, waited: Duration },
+}
+
+/// Sending a message (observation, arguments, action, stop).
+#[derive(Debug, thiserror::Error)]
+pub enum SendError {
+    #[error(transparent)]
+    Ipc(#[from] IpcError),
+    #[error("taker index {me} is outside 0..{takers}")]
+    TakerIndex { me: usize, takers: usize },
+}
+
+/// A taker's wait for its next observation.
+#[derive(Debug, thiserror::Error)]
+pub enum ReceiveError {
+    #[error(transparent)]
+    Ipc(#[from] IpcError),
+    #[error("timed out after {waited:?} waiting for an observation from the server")]
+    Timeout { waited: Duration },
+}
+
+/// Collecting one cycle's messages from several peers: the server's wait for the takers'
+/// actions, a taker's wait for its teammates' arguments.
+#[derive(Debug, thiserror::Error)]
+pub enum CollectError {
+    #[error(transparent)]
+    Ipc(#[from] IpcError),
     #[error("{what} buffer holds {got} entries but needs {need}")]
     Buffer {
         what: &'static str,
@@ -40,22 +97,4 @@ pub enum ShmError {
         cycle: u64,
         rejected: TakerSet,
     },
-    #[error("timed out after {waited:?} waiting for the takers' hello: missing taker(s) {missing}")]
-    Handshake { missing: TakerSet, waited: Duration },
-    #[error("timed out after {waited:?} waiting for an observation from the server")]
-    NoObservation { waited: Duration },
-    #[error("no shared-memory domain path for run {run_id:#x}: {detail}")]
-    Domain { run_id: u64, detail: String },
-}
-
-impl ShmError {
-    /// Wraps an iceoryx2 error (only called on the error path, so the strings cost nothing
-    /// on success).
-    pub(crate) fn ipc(action: &'static str, what: &str, error: impl std::fmt::Debug) -> ShmError {
-        ShmError::Ipc {
-            action,
-            what: what.to_owned(),
-            detail: format!("{error:?}"),
-        }
-    }
 }

@@ -2,7 +2,7 @@
 //! same N and use `open_or_create`, so whoever comes first creates each service with the
 //! settings everyone else requires, and no process has to wait for another to start.
 
-use super::ShmError;
+use super::IpcError;
 use crate::{ActionMsg, ArgumentMsg, ControlMsg, DECISION_PERIOD, Observation, service};
 use iceoryx2::node::Node;
 use iceoryx2::port::event_id::EventId;
@@ -39,8 +39,8 @@ pub(crate) mod ids {
     pub const MAX: usize = 7;
 }
 
-fn name(text: &str) -> Result<ServiceName, ShmError> {
-    ServiceName::new(text).map_err(|e| ShmError::ipc("name service", text, e))
+fn name(text: &str) -> Result<ServiceName, IpcError> {
+    ServiceName::new(text).map_err(|e| IpcError::new("name service", text, e))
 }
 
 /// One node per process: the server and N takers.
@@ -56,7 +56,7 @@ fn pubsub<S: Service, T>(
     (publishers, subscribers): (usize, usize),
     buffer: usize,
     takers: usize,
-) -> Result<PubSub<S, T>, ShmError>
+) -> Result<PubSub<S, T>, IpcError>
 where
     T: std::fmt::Debug + ZeroCopySend + 'static,
 {
@@ -69,14 +69,14 @@ where
         .history_size(0)
         .enable_safe_overflow(true)
         .open_or_create()
-        .map_err(|e| ShmError::ipc("open or create", text, e))
+        .map_err(|e| IpcError::new("open or create", text, e))
 }
 
 pub(crate) fn observations<S: Service>(
     node: &Node<S>,
     taker: usize,
     takers: usize,
-) -> Result<PubSub<S, Observation>, ShmError> {
+) -> Result<PubSub<S, Observation>, IpcError> {
     pubsub(
         node,
         &service::observation(taker),
@@ -90,7 +90,7 @@ pub(crate) fn arguments<S: Service>(
     node: &Node<S>,
     sender: usize,
     takers: usize,
-) -> Result<PubSub<S, ArgumentMsg>, ShmError> {
+) -> Result<PubSub<S, ArgumentMsg>, IpcError> {
     let readers = takers.saturating_sub(1).max(1);
     pubsub(
         node,
@@ -104,14 +104,14 @@ pub(crate) fn arguments<S: Service>(
 pub(crate) fn actions<S: Service>(
     node: &Node<S>,
     takers: usize,
-) -> Result<PubSub<S, ActionMsg>, ShmError> {
+) -> Result<PubSub<S, ActionMsg>, IpcError> {
     pubsub(node, service::ACTIONS, (takers, 1), ACTION_BUFFER, takers)
 }
 
 pub(crate) fn control_up<S: Service>(
     node: &Node<S>,
     takers: usize,
-) -> Result<PubSub<S, ControlMsg>, ShmError> {
+) -> Result<PubSub<S, ControlMsg>, IpcError> {
     pubsub(
         node,
         service::CONTROL_UP,
@@ -124,7 +124,7 @@ pub(crate) fn control_up<S: Service>(
 pub(crate) fn control_down<S: Service>(
     node: &Node<S>,
     takers: usize,
-) -> Result<PubSub<S, ControlMsg>, ShmError> {
+) -> Result<PubSub<S, ControlMsg>, IpcError> {
     pubsub(
         node,
         service::CONTROL_DOWN,
@@ -139,7 +139,7 @@ pub(crate) fn taker_wake<S: Service>(
     node: &Node<S>,
     taker: usize,
     takers: usize,
-) -> Result<Events<S>, ShmError> {
+) -> Result<Events<S>, IpcError> {
     let text = service::taker_wake(taker);
     node.service_builder(&name(&text)?)
         .event()
@@ -148,14 +148,14 @@ pub(crate) fn taker_wake<S: Service>(
         .max_nodes(nodes(takers))
         .event_id_max_value(ids::MAX)
         .open_or_create()
-        .map_err(|e| ShmError::ipc("open or create", &text, e))
+        .map_err(|e| IpcError::new("open or create", &text, e))
 }
 
 /// Wakes the server: notified by the N takers.
 pub(crate) fn server_wake<S: Service>(
     node: &Node<S>,
     takers: usize,
-) -> Result<Events<S>, ShmError> {
+) -> Result<Events<S>, IpcError> {
     node.service_builder(&name(service::SERVER_WAKE)?)
         .event()
         .max_listeners(1)
@@ -163,5 +163,5 @@ pub(crate) fn server_wake<S: Service>(
         .max_nodes(nodes(takers))
         .event_id_max_value(ids::MAX)
         .open_or_create()
-        .map_err(|e| ShmError::ipc("open or create", service::SERVER_WAKE, e))
+        .map_err(|e| IpcError::new("open or create", service::SERVER_WAKE, e))
 }

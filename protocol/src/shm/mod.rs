@@ -20,7 +20,7 @@ mod wait;
 mod tests;
 
 pub use domain::{Domain, ROOT_BASE, domain_leftovers, remove_domain_resources};
-pub use error::ShmError;
+pub use error::{CollectError, HandshakeError, IpcError, OpenError, ReceiveError, SendError};
 pub use pending::PENDING_PER_SENDER;
 pub use server::ServerPorts;
 pub use stats::{

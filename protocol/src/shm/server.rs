@@ -1,5 +1,8 @@
 use super::layout::{self, Events, PubSub, ids};
-use super::{Domain, ExchangeStats, ShmError, ShmService, TakerSet, WaitStrategy};
+use super::{
+    CollectError, Domain, ExchangeStats, HandshakeError, IpcError, OpenError, SendError,
+    ShmService, TakerSet, WaitStrategy,
+};
 use crate::{
     ActionMsg, ArgumentMsg, ControlKind, ControlMsg, Header, MAX_TAKERS, MessageError, Observation,
     SERVER_SENDER, TakerAction, service,
@@ -69,9 +72,9 @@ impl<S: Service> Services<S> {
     }
 }
 
-pub(crate) fn check_takers(takers: usize) -> Result<(), ShmError> {
+pub(crate) fn check_takers(takers: usize) -> Result<(), OpenError> {
     if takers == 0 || takers > MAX_TAKERS {
-        return Err(ShmError::Takers { got: takers });
+        return Err(OpenError::Takers { got: takers });
     }
     Ok(())
 }
@@ -83,7 +86,7 @@ impl<S: ShmService> ServerPorts<S> {
         domain: &Domain,
         takers: usize,
         wait: WaitStrategy,
-    ) -> Result<ServerPorts<S>, ShmError> {
+    ) -> Result<ServerPorts<S>, OpenError> {
         check_takers(takers)?;
         let node = domain.node::<S>("aarl-server")?;
         let mut observation_services = Vec::with_capacity(takers);
@@ -96,14 +99,14 @@ impl<S: ShmService> ServerPorts<S> {
             observations.push(
                 obs.publisher_builder()
                     .create()
-                    .map_err(|e| ShmError::ipc("create publisher", &service::observation(i), e))?,
+                    .map_err(|e| IpcError::new("create publisher", &service::observation(i), e))?,
             );
             observation_services.push(obs);
             let wake = layout::taker_wake(&node, i, takers)?;
             wake_takers.push(
                 wake.notifier_builder()
                     .create()
-                    .map_err(|e| ShmError::ipc("create notifier", &service::taker_wake(i), e))?,
+                    .map_err(|e| IpcError::new("create notifier", &service::taker_wake(i), e))?,
             );
             taker_wake_services.push(wake);
             argument_services.push(layout::arguments(&node, i, takers)?);
@@ -113,23 +116,23 @@ impl<S: ShmService> ServerPorts<S> {
             .subscriber_builder()
             .buffer_size(layout::ACTION_BUFFER)
             .create()
-            .map_err(|e| ShmError::ipc("create subscriber", service::ACTIONS, e))?;
+            .map_err(|e| IpcError::new("create subscriber", service::ACTIONS, e))?;
         let control_up_service = layout::control_up(&node, takers)?;
         let control_up = control_up_service
             .subscriber_builder()
             .buffer_size(layout::CONTROL_BUFFER)
             .create()
-            .map_err(|e| ShmError::ipc("create subscriber", service::CONTROL_UP, e))?;
+            .map_err(|e| IpcError::new("create subscriber", service::CONTROL_UP, e))?;
         let control_down_service = layout::control_down(&node, takers)?;
         let control_down = control_down_service
             .publisher_builder()
             .create()
-            .map_err(|e| ShmError::ipc("create publisher", service::CONTROL_DOWN, e))?;
+            .map_err(|e| IpcError::new("create publisher", service::CONTROL_DOWN, e))?;
         let server_wake_service = layout::server_wake(&node, takers)?;
         let wake = server_wake_service
             .listener_builder()
             .create()
-            .map_err(|e| ShmError::ipc("create listener", service::SERVER_WAKE, e))?;
+            .map_err(|e| IpcError::new("create listener", service::SERVER_WAKE, e))?;
         let ports = ServerPorts {
             run_id: domain.run_id(),
             takers,
@@ -159,7 +162,7 @@ impl<S: ShmService> ServerPorts<S> {
         // tells it to look again.
         for (i, n) in ports.wake_takers.iter().enumerate() {
             n.notify_with_custom_event_id(ids::READY)
-                .map_err(|e| ShmError::ipc("notify", &service::taker_wake(i), e))?;
+                .map_err(|e| IpcError::new("notify", &service::taker_wake(i), e))?;
         }
         Ok(ports)
     }
@@ -189,7 +192,7 @@ impl<S: ShmService> ServerPorts<S> {
     /// dynamic configs show all of the takers' ports, so nothing published afterwards can be
     /// lost to a port that does not exist yet. Errors naming the takers still missing after
     /// `timeout`.
-    pub fn wait_for_takers(&mut self, timeout: Duration) -> Result<(), ShmError> {
+    pub fn wait_for_takers(&mut self, timeout: Duration) -> Result<(), HandshakeError> {
         let start = Instant::now();
         let all = TakerSet::all(self.takers);
         let wait = self.wait;
@@ -206,7 +209,7 @@ impl<S: ShmService> ServerPorts<S> {
         if ready {
             Ok(())
         } else {
-            Err(ShmError::Handshake {
+            Err(HandshakeError::Timeout {
                 missing: all.minus(self.hello),
                 waited: start.elapsed(),
             })
@@ -216,9 +219,13 @@ impl<S: ShmService> ServerPorts<S> {
     /// Publishes `obs` to taker `taker` and wakes it. The message goes out as given (the
     /// caller stamps the header); the first observation of a decision cycle starts that
     /// cycle's decision-latency clock.
-    pub fn publish_observation(&mut self, taker: usize, obs: &Observation) -> Result<(), ShmError> {
+    pub fn publish_observation(
+        &mut self,
+        taker: usize,
+        obs: &Observation,
+    ) -> Result<(), SendError> {
         if taker >= self.takers {
-            return Err(ShmError::TakerIndex {
+            return Err(SendError::TakerIndex {
                 me: taker,
                 takers: self.takers,
             });
@@ -230,10 +237,10 @@ impl<S: ShmService> ServerPorts<S> {
         self.last_cycle = cycle;
         self.observations[taker]
             .send_copy(*obs)
-            .map_err(|e| ShmError::ipc("send on", &service::observation(taker), e))?;
+            .map_err(|e| IpcError::new("send on", &service::observation(taker), e))?;
         self.wake_takers[taker]
             .notify_with_custom_event_id(ids::OBSERVATION)
-            .map_err(|e| ShmError::ipc("notify", &service::taker_wake(taker), e))?;
+            .map_err(|e| IpcError::new("notify", &service::taker_wake(taker), e))?;
         self.stats.observations_sent += 1;
         Ok(())
     }
@@ -247,10 +254,10 @@ impl<S: ShmService> ServerPorts<S> {
         cycle: u64,
         deadline: Instant,
         out: &mut [ActionMsg],
-    ) -> Result<(), ShmError> {
+    ) -> Result<(), CollectError> {
         let n = self.takers;
         if out.len() < n {
-            return Err(ShmError::Buffer {
+            return Err(CollectError::Buffer {
                 what: "action",
                 got: out.len(),
                 need: n,
@@ -281,14 +288,14 @@ impl<S: ShmService> ServerPorts<S> {
             return Ok(());
         }
         if ready {
-            return Err(ShmError::Rejected {
+            return Err(CollectError::Rejected {
                 what: "actions",
                 cycle,
                 rejected,
             });
         }
         self.stats.missed_deadlines += 1;
-        Err(ShmError::Missing {
+        Err(CollectError::Missing {
             what: "actions",
             cycle,
             missing: all.minus(got),
@@ -298,7 +305,7 @@ impl<S: ShmService> ServerPorts<S> {
 
     /// Tells every taker the run is over (they get [`super::Received::Stop`] once they have
     /// read the observations already sent).
-    pub fn stop(&mut self) -> Result<(), ShmError> {
+    pub fn stop(&mut self) -> Result<(), SendError> {
         let header = Header::new(SERVER_SENDER, self.run_id, 0, self.last_cycle);
         self.control_down
             .send_copy(ControlMsg::new(
@@ -306,10 +313,10 @@ impl<S: ShmService> ServerPorts<S> {
                 ControlKind::Stop,
                 self.takers as u32,
             ))
-            .map_err(|e| ShmError::ipc("send on", service::CONTROL_DOWN, e))?;
+            .map_err(|e| IpcError::new("send on", service::CONTROL_DOWN, e))?;
         for (i, n) in self.wake_takers.iter().enumerate() {
             n.notify_with_custom_event_id(ids::STOP)
-                .map_err(|e| ShmError::ipc("notify", &service::taker_wake(i), e))?;
+                .map_err(|e| IpcError::new("notify", &service::taker_wake(i), e))?;
         }
         Ok(())
     }
@@ -321,10 +328,10 @@ fn drain_hellos<S: Service>(
     takers: usize,
     hello: &mut TakerSet,
     stats: &mut ExchangeStats,
-) -> Result<(), ShmError> {
+) -> Result<(), IpcError> {
     while let Some(sample) = control_up
         .receive()
-        .map_err(|e| ShmError::ipc("receive on", service::CONTROL_UP, e))?
+        .map_err(|e| IpcError::new("receive on", service::CONTROL_UP, e))?
     {
         let msg = *sample;
         drop(sample);
@@ -371,10 +378,10 @@ fn drain_actions<S: Service>(
     (got, rejected): (&mut TakerSet, &mut TakerSet),
     out: &mut [ActionMsg],
     stats: &mut ExchangeStats,
-) -> Result<(), ShmError> {
+) -> Result<(), IpcError> {
     while let Some(sample) = actions
         .receive()
-        .map_err(|e| ShmError::ipc("receive on", service::ACTIONS, e))?
+        .map_err(|e| IpcError::new("receive on", service::ACTIONS, e))?
     {
         let msg = *sample;
         drop(sample);

@@ -1,7 +1,10 @@
 use super::layout::{self, Events, PubSub, ids};
 use super::pending::{Pending, Push};
 use super::server::check_takers;
-use super::{Domain, ExchangeStats, RejectReason, ShmError, ShmService, TakerSet, WaitStrategy};
+use super::{
+    CollectError, Domain, ExchangeStats, IpcError, OpenError, ReceiveError, RejectReason,
+    SendError, ShmService, TakerSet, WaitStrategy,
+};
 use crate::{
     ActionMsg, ArgumentBits, ArgumentMsg, ControlKind, ControlMsg, Header, MAX_TAKERS,
     MessageError, Observation, SERVER_SENDER, service,
@@ -64,10 +67,10 @@ impl<S: ShmService> TakerPorts<S> {
         me: usize,
         takers: usize,
         wait: WaitStrategy,
-    ) -> Result<TakerPorts<S>, ShmError> {
+    ) -> Result<TakerPorts<S>, OpenError> {
         check_takers(takers)?;
         if me >= takers {
-            return Err(ShmError::TakerIndex { me, takers });
+            return Err(OpenError::TakerIndex { me, takers });
         }
         let node = domain.node::<S>(&format!("aarl-taker-{me}"))?;
         let obs_service = layout::observations(&node, me, takers)?;
@@ -75,13 +78,13 @@ impl<S: ShmService> TakerPorts<S> {
             .subscriber_builder()
             .buffer_size(layout::OBSERVATION_BUFFER)
             .create()
-            .map_err(|e| ShmError::ipc("create subscriber", &service::observation(me), e))?;
+            .map_err(|e| IpcError::new("create subscriber", &service::observation(me), e))?;
         let down_service = layout::control_down(&node, takers)?;
         let control_down = down_service
             .subscriber_builder()
             .buffer_size(layout::CONTROL_BUFFER)
             .create()
-            .map_err(|e| ShmError::ipc("create subscriber", service::CONTROL_DOWN, e))?;
+            .map_err(|e| IpcError::new("create subscriber", service::CONTROL_DOWN, e))?;
         let mut arguments_out = None;
         let mut arguments_in = Vec::with_capacity(takers);
         for j in 0..takers {
@@ -89,7 +92,7 @@ impl<S: ShmService> TakerPorts<S> {
             if j == me {
                 arguments_out =
                     Some(svc.publisher_builder().create().map_err(|e| {
-                        ShmError::ipc("create publisher", &service::arguments(j), e)
+                        IpcError::new("create publisher", &service::arguments(j), e)
                     })?);
                 arguments_in.push(None);
             } else {
@@ -98,7 +101,7 @@ impl<S: ShmService> TakerPorts<S> {
                         .buffer_size(layout::ARGUMENT_BUFFER)
                         .create()
                         .map_err(|e| {
-                            ShmError::ipc("create subscriber", &service::arguments(j), e)
+                            IpcError::new("create subscriber", &service::arguments(j), e)
                         })?,
                 ));
             }
@@ -108,12 +111,12 @@ impl<S: ShmService> TakerPorts<S> {
         let actions = action_service
             .publisher_builder()
             .create()
-            .map_err(|e| ShmError::ipc("create publisher", service::ACTIONS, e))?;
+            .map_err(|e| IpcError::new("create publisher", service::ACTIONS, e))?;
         let control_up_service = layout::control_up(&node, takers)?;
         let control_up = control_up_service
             .publisher_builder()
             .create()
-            .map_err(|e| ShmError::ipc("create publisher", service::CONTROL_UP, e))?;
+            .map_err(|e| IpcError::new("create publisher", service::CONTROL_UP, e))?;
         let mut events = Vec::with_capacity(takers + 1);
         let mut wake = None;
         let mut wake_teammates = Vec::with_capacity(takers.saturating_sub(1));
@@ -122,12 +125,12 @@ impl<S: ShmService> TakerPorts<S> {
             if j == me {
                 wake =
                     Some(svc.listener_builder().create().map_err(|e| {
-                        ShmError::ipc("create listener", &service::taker_wake(j), e)
+                        IpcError::new("create listener", &service::taker_wake(j), e)
                     })?);
             } else {
                 wake_teammates.push(
                     svc.notifier_builder().create().map_err(|e| {
-                        ShmError::ipc("create notifier", &service::taker_wake(j), e)
+                        IpcError::new("create notifier", &service::taker_wake(j), e)
                     })?,
                 );
             }
@@ -138,7 +141,7 @@ impl<S: ShmService> TakerPorts<S> {
         let wake_server = server_wake
             .notifier_builder()
             .create()
-            .map_err(|e| ShmError::ipc("create notifier", service::SERVER_WAKE, e))?;
+            .map_err(|e| IpcError::new("create notifier", service::SERVER_WAKE, e))?;
         events.push(server_wake);
         let mut ports = TakerPorts {
             run_id: domain.run_id(),
@@ -190,17 +193,17 @@ impl<S: Service> HelloPort<S> {
         run_id: u64,
         me: usize,
         takers: usize,
-    ) -> Result<(), ShmError> {
+    ) -> Result<(), IpcError> {
         if self.sent || self.service.dynamic_config().number_of_subscribers() == 0 {
             return Ok(());
         }
         let header = Header::new(me as u32, run_id, 0, 0);
         self.publisher
             .send_copy(ControlMsg::new(header, ControlKind::Hello, takers as u32))
-            .map_err(|e| ShmError::ipc("send on", service::CONTROL_UP, e))?;
+            .map_err(|e| IpcError::new("send on", service::CONTROL_UP, e))?;
         notifier
             .notify_with_custom_event_id(ids::HELLO)
-            .map_err(|e| ShmError::ipc("notify", service::SERVER_WAKE, e))?;
+            .map_err(|e| IpcError::new("notify", service::SERVER_WAKE, e))?;
         self.sent = true;
         Ok(())
     }
@@ -235,7 +238,7 @@ impl<S: ShmService> TakerPorts<S> {
         &mut self,
         deadline: Instant,
         out: &mut Observation,
-    ) -> Result<Received, ShmError> {
+    ) -> Result<Received, ReceiveError> {
         let start = Instant::now();
         let wait = self.wait;
         let mut received = None;
@@ -288,7 +291,7 @@ impl<S: ShmService> TakerPorts<S> {
             }
             _ => {
                 self.stats.missed_deadlines += 1;
-                Err(ShmError::NoObservation {
+                Err(ReceiveError::Timeout {
                     waited: start.elapsed(),
                 })
             }
@@ -297,14 +300,14 @@ impl<S: ShmService> TakerPorts<S> {
 
     /// Publishes this taker's argument message as given (the caller stamps the header) and
     /// wakes the teammates; starts the exchange-latency clock for its cycle.
-    pub fn publish_arguments(&mut self, msg: &ArgumentMsg) -> Result<(), ShmError> {
+    pub fn publish_arguments(&mut self, msg: &ArgumentMsg) -> Result<(), SendError> {
         self.arguments_sent = Some((msg.header.cycle, Instant::now()));
         self.arguments_out
             .send_copy(*msg)
-            .map_err(|e| ShmError::ipc("send on", &service::arguments(self.me), e))?;
+            .map_err(|e| IpcError::new("send on", &service::arguments(self.me), e))?;
         for n in &self.wake_teammates {
             n.notify_with_custom_event_id(ids::ARGUMENTS)
-                .map_err(|e| ShmError::ipc("notify", "teammate wake", e))?;
+                .map_err(|e| IpcError::new("notify", "teammate wake", e))?;
         }
         self.stats.argument_messages_sent += 1;
         Ok(())
@@ -324,7 +327,7 @@ impl<S: ShmService> TakerPorts<S> {
         cycle: u64,
         deadline: Instant,
         mut accept: impl FnMut(u32, &ArgumentBits) -> bool,
-    ) -> Result<(), ShmError> {
+    ) -> Result<(), CollectError> {
         let start = Instant::now();
         let need = TakerSet::teammates(self.takers, self.me);
         if need.is_empty() {
@@ -372,7 +375,7 @@ impl<S: ShmService> TakerPorts<S> {
         }
         let missing = need.minus(done.got).minus(done.rejected);
         if missing.is_empty() {
-            return Err(ShmError::Rejected {
+            return Err(CollectError::Rejected {
                 what: "arguments",
                 cycle,
                 rejected: done.rejected,
@@ -381,7 +384,7 @@ impl<S: ShmService> TakerPorts<S> {
         if !ready {
             self.stats.missed_deadlines += 1;
         }
-        Err(ShmError::Missing {
+        Err(CollectError::Missing {
             what: "arguments",
             cycle,
             missing,
@@ -391,13 +394,13 @@ impl<S: ShmService> TakerPorts<S> {
 
     /// Publishes this taker's action as given (the caller stamps the header) and wakes the
     /// server.
-    pub fn publish_action(&mut self, msg: &ActionMsg) -> Result<(), ShmError> {
+    pub fn publish_action(&mut self, msg: &ActionMsg) -> Result<(), SendError> {
         self.actions
             .send_copy(*msg)
-            .map_err(|e| ShmError::ipc("send on", service::ACTIONS, e))?;
+            .map_err(|e| IpcError::new("send on", service::ACTIONS, e))?;
         self.wake_server
             .notify_with_custom_event_id(ids::ACTION)
-            .map_err(|e| ShmError::ipc("notify", service::SERVER_WAKE, e))?;
+            .map_err(|e| IpcError::new("notify", service::SERVER_WAKE, e))?;
         self.stats.actions_sent += 1;
         Ok(())
     }
@@ -417,10 +420,10 @@ fn next_observation<S: Service>(
     last_cycle: &mut Option<u64>,
     out: &mut Observation,
     stats: &mut ExchangeStats,
-) -> Result<bool, ShmError> {
+) -> Result<bool, IpcError> {
     while let Some(sample) = sub
         .receive()
-        .map_err(|e| ShmError::ipc("receive on", &service::observation(ctx.me), e))?
+        .map_err(|e| IpcError::new("receive on", &service::observation(ctx.me), e))?
     {
         match check_observation(&sample, ctx, *last_cycle) {
             Ok(()) => {
@@ -466,11 +469,11 @@ fn drain_stop<S: Service>(
     sub: &Subscriber<S, ControlMsg, ()>,
     run_id: u64,
     stats: &mut ExchangeStats,
-) -> Result<bool, ShmError> {
+) -> Result<bool, IpcError> {
     let mut stop = false;
     while let Some(sample) = sub
         .receive()
-        .map_err(|e| ShmError::ipc("receive on", service::CONTROL_DOWN, e))?
+        .map_err(|e| IpcError::new("receive on", service::CONTROL_DOWN, e))?
     {
         stats.control_messages_received += 1;
         let check = sample.header.check_origin(run_id).and_then(|()| {
@@ -532,10 +535,10 @@ fn drain_arguments<S: Service>(
     accept: &mut impl FnMut(u32, &ArgumentBits) -> bool,
     done: &mut Done,
     stats: &mut ExchangeStats,
-) -> Result<(), ShmError> {
+) -> Result<(), IpcError> {
     while let Some(sample) = sub
         .receive()
-        .map_err(|e| ShmError::ipc("receive on", &service::arguments(j), e))?
+        .map_err(|e| IpcError::new("receive on", &service::arguments(j), e))?
     {
         let msg = *sample;
         drop(sample);

@@ -54,7 +54,7 @@ fn collect<S: Service>(
     deadline: Instant,
     out: &mut [ArgumentBits; MAX_TAKERS],
     mut valid: impl FnMut(u32, &ArgumentBits) -> bool,
-) -> Result<(), ShmError> {
+) -> Result<(), CollectError> {
     taker.collect_arguments(cycle, deadline, |sender, bits| {
         let ok = valid(sender, bits);
         if ok {
@@ -113,7 +113,7 @@ fn actions_from_another_run_version_cycle_or_sender_are_rejected_and_counted() {
     takers[1].publish_action(&action(run, 1, cycle)).unwrap();
     let mut out = [ActionMsg::default(); MAX_TAKERS];
     match server.collect_actions(cycle, soon(SHORT), &mut out) {
-        Err(ShmError::Missing { missing, .. }) => assert_eq!(missing, TakerSet::EMPTY.with(0)),
+        Err(CollectError::Missing { missing, .. }) => assert_eq!(missing, TakerSet::EMPTY.with(0)),
         r => panic!("unexpected {r:?}"),
     }
     for msg in [
@@ -152,7 +152,7 @@ fn action_deadline_names_the_missing_taker() {
         .collect_actions(0, soon(SHORT), &mut out)
         .unwrap_err();
     match err {
-        ShmError::Missing {
+        CollectError::Missing {
             missing, cycle: 0, ..
         } => {
             assert_eq!(missing, TakerSet::EMPTY.with(1));
@@ -175,7 +175,9 @@ fn an_invalid_action_code_ends_the_wait_with_rejected() {
     takers[1].publish_action(&bad).unwrap();
     let mut out = [ActionMsg::default(); 2];
     match server.collect_actions(0, soon(LONG), &mut out) {
-        Err(ShmError::Rejected { rejected, .. }) => assert_eq!(rejected, TakerSet::EMPTY.with(1)),
+        Err(CollectError::Rejected { rejected, .. }) => {
+            assert_eq!(rejected, TakerSet::EMPTY.with(1))
+        }
         r => panic!("unexpected {r:?}"),
     }
 }
@@ -224,7 +226,7 @@ fn invalid_observations_are_rejected_and_the_valid_one_delivered() {
     assert_eq!(t.stats().observation_gaps, 2);
     assert!(matches!(
         t.receive_observation(soon(SHORT), &mut got),
-        Err(ShmError::NoObservation { .. })
+        Err(ReceiveError::Timeout { .. })
     ));
     assert!(server.publish_observation(2, &sent[0]).is_err());
 }
@@ -301,7 +303,7 @@ fn a_teammate_that_skipped_a_cycle_is_named_and_its_later_message_kept() {
         .unwrap();
     let mut out = [[0u64; crate::ARGUMENT_WORDS]; MAX_TAKERS];
     match collect(&mut takers[0], c, soon(LONG), &mut out, |_, _| true) {
-        Err(ShmError::Missing { missing, cycle, .. }) => {
+        Err(CollectError::Missing { missing, cycle, .. }) => {
             assert_eq!((missing, cycle), (TakerSet::EMPTY.with(1), c));
         }
         r => panic!("unexpected {r:?}"),
@@ -334,7 +336,9 @@ fn invalid_argument_messages_are_rejected() {
     match collect(&mut takers[0], c, soon(LONG), &mut out, |sender, _| {
         sender != 2
     }) {
-        Err(ShmError::Rejected { rejected, .. }) => assert_eq!(rejected, TakerSet::EMPTY.with(2)),
+        Err(CollectError::Rejected { rejected, .. }) => {
+            assert_eq!(rejected, TakerSet::EMPTY.with(2))
+        }
         r => panic!("unexpected {r:?}"),
     }
     assert_eq!(out[1], bits_of(1, c));
@@ -363,7 +367,9 @@ fn handshake_names_the_taker_that_never_came() {
         ServerPorts::<local::Service>::create(&domain, 2, WaitStrategy::blocking()).unwrap();
     let _t0 = TakerPorts::<local::Service>::open(&domain, 0, 2, WaitStrategy::blocking()).unwrap();
     match server.wait_for_takers(SHORT) {
-        Err(ShmError::Handshake { missing, .. }) => assert_eq!(missing, TakerSet::EMPTY.with(1)),
+        Err(HandshakeError::Timeout { missing, .. }) => {
+            assert_eq!(missing, TakerSet::EMPTY.with(1))
+        }
         r => panic!("unexpected {r:?}"),
     }
     assert!(TakerPorts::<local::Service>::open(&domain, 2, 2, WaitStrategy::blocking()).is_err());

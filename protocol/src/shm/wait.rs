@@ -1,4 +1,4 @@
-use super::ShmError;
+use super::IpcError;
 use iceoryx2::port::listener::{Listener, ListenerWaitError};
 use iceoryx2::prelude::FileDescriptorBased;
 use iceoryx2::service::Service;
@@ -36,7 +36,7 @@ const FINE_SLICE: Duration = Duration::from_millis(1);
 
 /// Blocks until `fd` is readable or `timeout` passed; true when readable. An interrupted
 /// wait counts as a wake-up (the caller re-checks and goes on until its deadline).
-fn wait_readable(fd: i32, timeout: Duration) -> Result<bool, ShmError> {
+fn wait_readable(fd: i32, timeout: Duration) -> Result<bool, IpcError> {
     let mut pfd = libc::pollfd {
         fd,
         events: libc::POLLIN,
@@ -55,7 +55,7 @@ fn wait_readable(fd: i32, timeout: Duration) -> Result<bool, ShmError> {
     if err.kind() == std::io::ErrorKind::Interrupted {
         return Ok(true);
     }
-    Err(ShmError::ipc("poll", "listener", err))
+    Err(IpcError::new("poll", "listener", err))
 }
 
 /// How a port waits for the next message: poll for up to `spin`, yielding the core between
@@ -104,8 +104,8 @@ impl WaitStrategy {
         &self,
         listener: &Listener<S>,
         deadline: Instant,
-        mut ready: impl FnMut() -> Result<bool, ShmError>,
-    ) -> Result<bool, ShmError> {
+        mut ready: impl FnMut() -> Result<bool, IpcError>,
+    ) -> Result<bool, IpcError> {
         if ready()? {
             return Ok(true);
         }
@@ -128,7 +128,7 @@ impl WaitStrategy {
                 // stop it early enough to meet the deadline.
                 match listener.timed_wait(|_| {}, slice.min(remaining - COARSE)) {
                     Ok(_) | Err(ListenerWaitError::InterruptSignal) => {}
-                    Err(e) => return Err(ShmError::ipc("wait on", "listener", e)),
+                    Err(e) => return Err(IpcError::new("wait on", "listener", e)),
                 }
             } else {
                 // The last stretch, to the deadline's precision. Blocking on the descriptor
@@ -139,7 +139,7 @@ impl WaitStrategy {
                 wait_readable(fd, remaining.min(FINE_SLICE))?;
                 match listener.try_wait(|_| {}) {
                     Ok(_) | Err(ListenerWaitError::InterruptSignal) => {}
-                    Err(e) => return Err(ShmError::ipc("drain", "listener", e)),
+                    Err(e) => return Err(IpcError::new("drain", "listener", e)),
                 }
             }
             if ready()? {

@@ -71,17 +71,18 @@ pub fn read_episodes(path: &Path) -> Result<Vec<EpisodeRecord>, ReadEpisodesErro
             line,
             message: format!("`{}` is not {what}", record.get(i).unwrap_or("")),
         };
-        let count = |i: usize| -> Result<u64, ReadEpisodesError> {
+        let number = |i: usize, what: &str| -> Result<u64, ReadEpisodesError> {
             record
                 .get(i)
                 .and_then(|v| v.parse().ok())
-                .ok_or_else(|| bad("a count", i))
+                .ok_or_else(|| bad(what, i))
         };
+        let cycles = |i: usize| number(i, "a cycle count");
         out.push(EpisodeRecord {
-            episode: count(0)?,
-            start_cycle: count(1)?,
-            end_cycle: count(2)?,
-            duration_cycles: count(3)?,
+            episode: number(0, "an episode number")?,
+            start_cycle: cycles(1)?,
+            end_cycle: cycles(2)?,
+            duration_cycles: cycles(3)?,
             reason: record
                 .get(4)
                 .and_then(EndReason::from_name)
@@ -273,7 +274,10 @@ mod tests {
         assert_eq!(read_episodes(&path).unwrap(), rows);
         std::fs::write(&path, format!("{HEADER}\n0,0,5,5,taken\n1,5,9,x,out\n")).unwrap();
         let e = read_episodes(&path).unwrap_err().to_string();
-        assert!(e.ends_with("episodes.csv:3: `x` is not a count"), "{e}");
+        assert!(
+            e.ends_with("episodes.csv:3: `x` is not a cycle count"),
+            "{e}"
+        );
         std::fs::write(&path, format!("{HEADER}\n0,0,5,5,lost\n")).unwrap();
         let e = read_episodes(&path).unwrap_err().to_string();
         assert!(e.contains(":2: `lost` is not an end reason"), "{e}");

@@ -9,7 +9,9 @@ use crate::run::session::{self, SessionError, SessionOptions, SessionReport, Tak
 use crate::run::shm_link::ShmLink;
 use crate::{ConfigError, TakerControl, World, WorldConfig};
 use aarl_protocol::RunFileError;
-use aarl_protocol::shm::{Domain, ServerPorts, ShmError, StatsRecord, WaitStrategy, ipc};
+use aarl_protocol::shm::{
+    Domain, HandshakeError, OpenError, ServerPorts, StatsRecord, WaitStrategy, ipc,
+};
 use serde::{Deserialize, Serialize};
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
@@ -34,8 +36,10 @@ pub enum ServeError {
     RunFile(#[from] RunFileError),
     #[error("config: {0}")]
     Config(#[from] ConfigError),
+    #[error("opening the shared-memory ports: {0}")]
+    Open(#[from] OpenError),
     #[error(transparent)]
-    Shm(#[from] ShmError),
+    Handshake(#[from] HandshakeError),
     #[error(transparent)]
     Session(#[from] SessionError),
     #[error("{path}: {source}")]

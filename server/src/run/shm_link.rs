@@ -2,7 +2,7 @@
 //! [`ServerPorts`].
 
 use crate::run::session::{LinkError, TakerLink};
-use aarl_protocol::shm::{ServerPorts, Service, ShmError};
+use aarl_protocol::shm::{CollectError, ServerPorts, Service};
 use aarl_protocol::{ActionMsg, MAX_TAKERS, Observation};
 use std::time::{Duration, Instant};
 
@@ -51,7 +51,7 @@ impl<S: Service> TakerLink for ShmLink<S> {
                 Ok(())
             }
             // Real time: whoever answered in time is applied, the others keep their action.
-            Err(ShmError::Missing { missing, .. }) if deadline.is_some() => {
+            Err(CollectError::Missing { missing, .. }) if deadline.is_some() => {
                 for (i, (slot, msg)) in actions.iter_mut().zip(&self.buffer).enumerate() {
                     *slot = (!missing.contains(i) && msg.header.cycle == cycle).then_some(*msg);
                 }
