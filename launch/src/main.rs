@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod compare;
 mod experiment;
 mod explain;
 mod grounded;
@@ -30,6 +31,9 @@ enum Command {
     Grounded(grounded::GroundedArgs),
     /// Many seeded runs of several strategies: learning curves, plots and statistics (Fig. 4).
     Experiment(experiment::ExperimentArgs),
+    /// Episode durations of runs against a reference log (keepaway .kwy or episodes.csv):
+    /// statistics, Kolmogorov–Smirnov tests and a CDF plot.
+    Compare(compare::CompareArgs),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +44,7 @@ fn main() -> ExitCode {
         Command::Explain(args) => explain::main(args),
         Command::Grounded(args) => grounded::main(args),
         Command::Experiment(args) => experiment::main(args),
+        Command::Compare(args) => compare::main(args),
     };
     match result {
         Ok(code) => code,

@@ -5,10 +5,10 @@
 mod curves;
 mod jobs;
 mod plan;
-mod plot;
+pub(crate) mod plot;
 mod report;
 mod results;
-mod stats;
+pub(crate) mod stats;
 
 use plan::{Overrides, Plan, Preset, Transport};
 use std::path::{Path, PathBuf};

@@ -10,7 +10,7 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
-const FAMILY: &str = "sans-serif";
+pub(crate) const FAMILY: &str = "sans-serif";
 const WIDTH: u32 = 1000;
 const PANEL_HEIGHT: u32 = 520;
 
@@ -38,7 +38,7 @@ pub struct PlotError {
     message: String,
 }
 
-fn register_font() -> bool {
+pub(crate) fn register_font() -> bool {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     *REGISTERED
         .get_or_init(|| plotters::style::register_font(FAMILY, FontStyle::Normal, FONT).is_ok())

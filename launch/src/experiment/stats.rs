@@ -97,6 +97,67 @@ pub fn welch_t_test(a: &[f64], b: &[f64]) -> Option<Welch> {
     })
 }
 
+/// Two-sample Kolmogorov–Smirnov test of whether `a` and `b` come from one distribution.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct KolmogorovSmirnov {
+    /// sup over x of |F_a(x) − F_b(x)|.
+    pub d: f64,
+    /// Asymptotic two-sided p-value: the Kolmogorov distribution's survival function at
+    /// √(n·m/(n+m))·D (SciPy's `special.kolmogorov`; for the sample sizes of episode logs,
+    /// hundreds, it agrees with exact methods to the digits that matter).
+    pub p_value: f64,
+}
+
+/// `None` when either sample is empty.
+pub fn ks_two_sample(a: &[f64], b: &[f64]) -> Option<KolmogorovSmirnov> {
+    if a.is_empty() || b.is_empty() {
+        return None;
+    }
+    let sorted = |v: &[f64]| {
+        let mut s = v.to_vec();
+        s.sort_by(f64::total_cmp);
+        s
+    };
+    let (a, b) = (sorted(a), sorted(b));
+    let (n, m) = (a.len() as f64, b.len() as f64);
+    // Walk both sorted samples, stepping past every copy of the next value (ties step
+    // together), and keep the largest gap between the two empirical CDFs.
+    let (mut i, mut j, mut d) = (0, 0, 0.0f64);
+    while i < a.len() && j < b.len() {
+        let x = a[i].min(b[j]);
+        while i < a.len() && a[i] <= x {
+            i += 1;
+        }
+        while j < b.len() && b[j] <= x {
+            j += 1;
+        }
+        d = d.max((i as f64 / n - j as f64 / m).abs());
+    }
+    let lambda = (n * m / (n + m)).sqrt() * d;
+    Some(KolmogorovSmirnov {
+        d,
+        p_value: kolmogorov_sf(lambda),
+    })
+}
+
+/// P(K > λ) for the Kolmogorov distribution: 2 Σ_{k≥1} (−1)^{k−1} e^{−2k²λ²}, which converges
+/// fast for λ ≥ 0.2; below that the sum is 1 to machine precision.
+fn kolmogorov_sf(lambda: f64) -> f64 {
+    if lambda < 0.2 {
+        return 1.0;
+    }
+    let mut sum = 0.0;
+    for k in 1..=100 {
+        let k = f64::from(k);
+        let term = (-2.0 * k * k * lambda * lambda).exp();
+        sum += if k % 2.0 == 1.0 { term } else { -term };
+        if term < 1e-16 * sum.abs() {
+            break;
+        }
+    }
+    (2.0 * sum).clamp(0.0, 1.0)
+}
+
 /// The end (in hours) of the first bin whose value is at or below `threshold` (shorter episodes
 /// are better), from `(bin end hour, value)` points in time order.
 pub fn time_to_threshold(
@@ -116,6 +177,31 @@ mod tests {
 
     fn close(a: f64, b: f64, tol: f64) -> bool {
         (a - b).abs() <= tol * b.abs().max(1e-300)
+    }
+
+    /// Reference values from SciPy 1.17.1: D from `scipy.stats.ks_2samp(a, b).statistic`, p
+    /// from `scipy.special.kolmogorov(sqrt(n*m/(n+m)) * D)`.
+    #[test]
+    fn ks_matches_scipy() {
+        let a = [1.0, 2.0, 2.0, 3.5, 4.0, 7.0, 9.0, 12.0];
+        let b = [2.0, 5.0, 6.0, 6.5, 8.0, 11.0, 13.0, 15.0, 20.0, 21.0];
+        let k = ks_two_sample(&a, &b).unwrap();
+        assert!(close(k.d, 0.525, 1e-12), "{k:?}");
+        assert!(close(k.p_value, 0.17247627033056132, 1e-9), "{k:?}");
+        let a: Vec<f64> = (0..200).map(|i| f64::from(i) * 0.37 % 5.0).collect();
+        let b: Vec<f64> = (0..150).map(|i| f64::from(i) * 0.41 % 5.0 + 0.3).collect();
+        let k = ks_two_sample(&a, &b).unwrap();
+        assert!(close(k.d, 0.07, 1e-9), "{k:?}");
+        assert!(close(k.p_value, 0.7949893695038935, 1e-9), "{k:?}");
+        for (lambda, p) in [
+            (0.5, 0.9639452436648751),
+            (1.36, 0.049485876755377876),
+            (2.0, 0.0006709252557796953),
+        ] {
+            assert!(close(kolmogorov_sf(lambda), p, 1e-9), "{lambda}");
+        }
+        assert_eq!(ks_two_sample(&a, &a).unwrap().d, 0.0);
+        assert!(ks_two_sample(&a, &[]).is_none());
     }
 
     /// Reference values from SciPy 1.17.1, `scipy.stats.ttest_ind(a, b, equal_var=False)`.

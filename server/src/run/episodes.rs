@@ -1,4 +1,5 @@
-//! The run records of the user contract: `episodes.csv` rows as episodes end, and the
+//! The run records of the user contract: `episodes.csv` rows as episodes end (and the same
+//! episodes in keepaway's `episodes.kwy` format, so keepaway's tools read our runs), and the
 //! `summary.json` fields that apply to a run of the server on its own.
 
 use crate::sim::world::EpisodeRecord;
@@ -92,6 +93,31 @@ pub fn read_episodes(path: &Path) -> Result<Vec<EpisodeRecord>, ReadEpisodesErro
     Ok(out)
 }
 
+/// Where finished episodes go, one flushed record at a time.
+pub trait EpisodeSink {
+    fn record(&mut self, r: &EpisodeRecord) -> io::Result<()>;
+}
+
+impl<W: Write> EpisodeSink for EpisodeWriter<W> {
+    fn record(&mut self, r: &EpisodeRecord) -> io::Result<()> {
+        self.write(r)
+    }
+}
+
+impl<W: Write> EpisodeSink for KwyWriter<W> {
+    fn record(&mut self, r: &EpisodeRecord) -> io::Result<()> {
+        self.write(r)
+    }
+}
+
+/// Both logs of a run: `episodes.csv` first, then `episodes.kwy`.
+impl<A: EpisodeSink, B: EpisodeSink> EpisodeSink for (A, B) {
+    fn record(&mut self, r: &EpisodeRecord) -> io::Result<()> {
+        self.0.record(r)?;
+        self.1.record(r)
+    }
+}
+
 /// Writes `episodes.csv`: the header at creation, then one flushed row per episode.
 #[derive(Debug)]
 pub struct EpisodeWriter<W: Write> {
@@ -120,6 +146,108 @@ impl<W: Write> EpisodeWriter<W> {
 
     pub fn into_inner(self) -> W {
         self.out
+    }
+}
+
+/// Writes `episodes.kwy` as rcssserver's keepaway referee does (`KeepawayRef::logHeader` and
+/// `logEpisode` in rcssserver's `src/referee.cpp`): a `#` header, then per episode its 1-based
+/// number, start and end cycle, duration and `o` (out) or `t` (taken), tab separated. An
+/// episode ended by our optional time limit, which keepaway does not have, is marked `x`.
+#[derive(Debug)]
+pub struct KwyWriter<W: Write> {
+    out: W,
+}
+
+impl<W: Write> KwyWriter<W> {
+    pub fn new(mut out: W, keepers: usize, takers: usize, field: f64) -> io::Result<Self> {
+        write!(
+            out,
+            "# Keepers: {keepers}\n# Takers:  {takers}\n# Region:  {field} x {field}\n#\n\
+             # Description of Fields:\n# 1) Episode number\n\
+             # 2) Start time in simulator steps (100ms)\n\
+             # 3) End time in simulator steps (100ms)\n\
+             # 4) Duration in simulator steps (100ms)\n\
+             # 5) (o)ut of bounds / (t)aken away\n#\n"
+        )?;
+        out.flush()?;
+        Ok(KwyWriter { out })
+    }
+
+    pub fn write(&mut self, r: &EpisodeRecord) -> io::Result<()> {
+        let code = match r.reason {
+            EndReason::Out => 'o',
+            EndReason::Taken => 't',
+            EndReason::Timeout => 'x',
+        };
+        writeln!(
+            self.out,
+            "{}\t{}\t{}\t{}\t{code}",
+            r.episode + 1,
+            r.start_cycle,
+            r.end_cycle,
+            r.duration_cycles
+        )?;
+        self.out.flush()
+    }
+}
+
+/// Reads a keepaway `.kwy` episode log (rcssserver's, or ours): `#` lines are comments, every
+/// other line is `episode start end duration o|t` separated by white space. Episodes are
+/// renumbered from 0 as in `episodes.csv`.
+pub fn read_kwy(path: &Path) -> Result<Vec<EpisodeRecord>, ReadEpisodesError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| ReadEpisodesError::Io {
+        file: file.clone(),
+        source,
+    })?;
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let bad = |message: String| ReadEpisodesError::Csv {
+            file: file.clone(),
+            line: i as u64 + 1,
+            message,
+        };
+        let f: Vec<&str> = line.split_whitespace().collect();
+        let [_, start, end, duration, code] = f[..] else {
+            return Err(bad(format!(
+                "expected 5 fields (episode start end duration o|t), found {}",
+                f.len()
+            )));
+        };
+        let cycles = |v: &str| {
+            v.parse::<u64>()
+                .map_err(|_| bad(format!("`{v}` is not a cycle count")))
+        };
+        let reason = match code {
+            "o" => EndReason::Out,
+            "t" => EndReason::Taken,
+            "x" => EndReason::Timeout,
+            other => return Err(bad(format!("`{other}` is not o (out) or t (taken)"))),
+        };
+        out.push(EpisodeRecord {
+            episode: out.len() as u64,
+            start_cycle: cycles(start)?,
+            end_cycle: cycles(end)?,
+            duration_cycles: cycles(duration)?,
+            reason,
+        });
+    }
+    Ok(out)
+}
+
+/// Reads either episode log: keepaway's `.kwy` by its extension, else `episodes.csv`; a run
+/// folder means its `episodes.csv`.
+pub fn read_any(path: &Path) -> Result<Vec<EpisodeRecord>, ReadEpisodesError> {
+    if path.is_dir() {
+        read_episodes(&path.join("episodes.csv"))
+    } else if path.extension().is_some_and(|e| e == "kwy") {
+        read_kwy(path)
+    } else {
+        read_episodes(path)
     }
 }
 
@@ -284,6 +412,48 @@ mod tests {
         std::fs::write(&path, "a,b\n").unwrap();
         let e = read_episodes(&path).unwrap_err().to_string();
         assert!(e.contains(":1: header is `a,b`"), "{e}");
+    }
+
+    #[test]
+    fn kwy_is_keepaways_format_and_reads_back() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("episodes.kwy");
+        let mut w = KwyWriter::new(std::fs::File::create(&path).unwrap(), 4, 3, 40.0).unwrap();
+        let rows = [
+            rec(0, 0, 131, EndReason::Taken),
+            rec(1, 131, 170, EndReason::Out),
+        ];
+        for r in &rows {
+            w.write(r).unwrap();
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.starts_with("# Keepers: 4\n# Takers:  3\n# Region:  40 x 40\n#\n"));
+        assert!(text.ends_with("#\n1\t0\t131\t131\tt\n2\t131\t170\t39\to\n"));
+        assert_eq!(read_kwy(&path).unwrap(), rows);
+        assert_eq!(read_any(&path).unwrap(), rows);
+        std::fs::write(&path, "# h\n1\t0\t50\t50\tz\n").unwrap();
+        let e = read_kwy(&path).unwrap_err().to_string();
+        assert!(e.ends_with(":2: `z` is not o (out) or t (taken)"), "{e}");
+    }
+
+    #[test]
+    fn the_reference_logs_read() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/reference/rcssserver");
+        let Ok(entries) = std::fs::read_dir(&dir) else {
+            return; // shared/ is beside the checkout in CI and for developers
+        };
+        for entry in entries.flatten() {
+            let path = entry.path();
+            if path.extension().is_some_and(|e| e == "kwy") {
+                let episodes = read_kwy(&path).unwrap();
+                assert!(episodes.len() > 100, "{}", path.display());
+                assert!(
+                    episodes
+                        .iter()
+                        .all(|e| e.end_cycle - e.start_cycle == e.duration_cycles)
+                );
+            }
+        }
     }
 
     #[test]

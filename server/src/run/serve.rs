@@ -3,7 +3,7 @@
 //! `aarl-server` process over iceoryx2 ([`serve`]), by the launcher's in-process transport and
 //! by standalone runs; a new transport is a new [`TakerLink`], nothing else.
 
-use crate::run::episodes::{EpisodeStats, EpisodeWriter, write_json_atomic};
+use crate::run::episodes::{EpisodeStats, EpisodeWriter, KwyWriter, write_json_atomic};
 use crate::run::run_file::ServerRunFile;
 use crate::run::session::{self, SessionError, SessionOptions, SessionReport, TakerLink};
 use crate::run::shm_link::ShmLink;
@@ -77,20 +77,29 @@ pub struct Served {
 }
 
 /// Builds the world, runs the session over `link` (`None` when the server's own keepaway
-/// takers play) and writes every finished episode to `out/episodes.csv` as it ends.
+/// takers play) and writes every finished episode to `out/episodes.csv` and `out/episodes.kwy`
+/// as it ends.
 pub fn serve_session(
     setup: &ServeSetup<'_>,
     link: Option<&mut dyn TakerLink>,
 ) -> Result<Served, ServeError> {
     setup.world.validate()?;
     let mut world = World::new(setup.world, setup.seed)?;
-    let csv_path = setup.out.join("episodes.csv");
-    let io = |source| ServeError::Io {
-        path: csv_path.clone(),
-        source,
+    let create = |name: &str| {
+        let path = setup.out.join(name);
+        std::fs::File::create(&path)
+            .map(BufWriter::new)
+            .map_err(|source| ServeError::Io { path, source })
     };
-    let file = std::fs::File::create(&csv_path).map_err(io)?;
-    let mut writer = EpisodeWriter::new(BufWriter::new(file)).map_err(io)?;
+    let io = |name: &str| {
+        let path = setup.out.join(name);
+        move |source| ServeError::Io { path, source }
+    };
+    let csv = EpisodeWriter::new(create("episodes.csv")?).map_err(io("episodes.csv"))?;
+    let (keepers, takers) = (setup.world.takers + 1, setup.world.takers);
+    let kwy = KwyWriter::new(create("episodes.kwy")?, keepers, takers, setup.world.field)
+        .map_err(io("episodes.kwy"))?;
+    let mut writer = (csv, kwy);
     let mut episodes = EpisodeStats::new(setup.cycles);
     let opts = SessionOptions {
         cycles: setup.cycles,

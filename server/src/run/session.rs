@@ -3,11 +3,10 @@
 //! episodes. The takers sit behind [`TakerLink`], so the same loop runs over iceoryx2 shared
 //! memory and over the in-process transport, which is why both write the same `episodes.csv`.
 
-use crate::run::episodes::{EpisodeStats, EpisodeWriter};
+use crate::run::episodes::{EpisodeSink, EpisodeStats};
 use crate::sim::world::World;
 use crate::{ActionError, TakerControl};
 use aarl_protocol::{ActionMsg, MAX_TAKERS, Observation};
-use std::io::Write;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
@@ -77,10 +76,10 @@ pub enum SessionError {
 
 /// Runs the session; episodes are appended to `episodes` (flushed per row) and counted in
 /// `stats` as they end, so whatever happens later, finished episodes are on disk.
-pub fn run<W: Write>(
+pub fn run(
     world: &mut World,
     mut link: Option<&mut dyn TakerLink>,
-    episodes: &mut EpisodeWriter<W>,
+    episodes: &mut dyn EpisodeSink,
     stats: &mut EpisodeStats,
     opts: SessionOptions<'_>,
 ) -> Result<SessionReport, SessionError> {
@@ -141,7 +140,7 @@ pub fn run<W: Write>(
         }
         if let Some(record) = world.step() {
             stats.add(&record);
-            episodes.write(&record)?;
+            episodes.record(&record)?;
         }
         if opts.realtime {
             let due = start + CYCLE * (done as u32 + 1);
@@ -167,6 +166,7 @@ pub fn run<W: Write>(
 mod tests {
     use super::*;
     use crate::WorldConfig;
+    use crate::run::episodes::EpisodeWriter;
     use aarl_protocol::TakerAction;
 
     /// Every taker always tackles and reports the same digest except taker 1 at odd decisions.
