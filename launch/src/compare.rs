@@ -2,7 +2,7 @@
 //! researcher checks a simulator: per log n, mean, median, quartiles, share ending out, and the
 //! two-sample Kolmogorov–Smirnov D and p against the reference, plus a plot of the empirical
 //! CDFs (PNG and SVG). Reads keepaway `.kwy` logs (rcssserver's or ours) and `episodes.csv`
-//! (or a run folder); `A.kwy+B.kwy` pools the logs of one setup.
+//! (or a run folder); `A.kwy+B.kwy` pools the logs of one setup, `LABEL=LOG` names a log.
 
 use crate::experiment::plot::{FAMILY, register_font};
 use crate::experiment::stats::{KolmogorovSmirnov, ks_two_sample};
@@ -11,13 +11,15 @@ use aarl_server::run::episodes::read_any;
 use anyhow::Context;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Debug, clap::Args)]
 pub struct CompareArgs {
     /// The reference log, then the logs to compare with it: `.kwy`, `episodes.csv` or a run
-    /// folder; `A.kwy+B.kwy` pools several logs of one setup.
+    /// folder; `A.kwy+B.kwy` pools several logs of one setup; `LABEL=LOG` names it in the
+    /// table and the plot.
     #[arg(required = true, num_args = 2..)]
     pub logs: Vec<String>,
     /// Where the CDF plot goes: STEM.png and STEM.svg.
@@ -36,9 +38,10 @@ pub struct Sample {
 
 impl Sample {
     pub fn load(spec: &str) -> anyhow::Result<Sample> {
+        let (name, logs) = spec.split_once('=').unwrap_or((spec, spec));
         let mut seconds = Vec::new();
         let mut out = 0;
-        for part in spec.split('+') {
+        for part in logs.split('+') {
             for e in read_any(Path::new(part))? {
                 seconds.push(e.duration_cycles as f64 / 10.0);
                 out += usize::from(e.reason == EndReason::Out);
@@ -47,7 +50,7 @@ impl Sample {
         anyhow::ensure!(!seconds.is_empty(), "{spec}: no episodes");
         seconds.sort_by(f64::total_cmp);
         Ok(Sample {
-            name: spec.to_string(),
+            name: name.to_string(),
             seconds,
             out,
         })
@@ -103,20 +106,25 @@ pub fn main(args: CompareArgs) -> anyhow::Result<ExitCode> {
         }
     };
     let reference = &samples[0];
-    println!(
-        "{:>6} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>9}  log",
-        "n", "mean s", "median", "q25", "q75", "out", "KS D", "KS p"
-    );
-    for (i, s) in samples.iter().enumerate() {
-        let ks = (i > 0)
-            .then(|| ks_two_sample(&reference.seconds, &s.seconds))
-            .flatten();
-        println!("{}", row(s, ks));
-    }
     let svg = args.plot.with_extension("svg");
     let png = args.plot.with_extension("png");
     write_cdf_plot(&svg, &png, &samples)?;
-    println!("CDF plot: {} and {}", png.display(), svg.display());
+    // A closed pipe (`| head`) ends the listing quietly rather than with a panic.
+    let mut out = std::io::stdout().lock();
+    let _ = (|| -> std::io::Result<()> {
+        writeln!(
+            out,
+            "{:>6} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>9}  log",
+            "n", "mean s", "median", "q25", "q75", "out", "KS D", "KS p"
+        )?;
+        for (i, s) in samples.iter().enumerate() {
+            let ks = (i > 0)
+                .then(|| ks_two_sample(&reference.seconds, &s.seconds))
+                .flatten();
+            writeln!(out, "{}", row(s, ks))?;
+        }
+        writeln!(out, "CDF plot: {} and {}", png.display(), svg.display())
+    })();
     Ok(ExitCode::SUCCESS)
 }
 
@@ -231,7 +239,8 @@ mod tests {
         let b = dir.path().join("b.kwy");
         std::fs::write(&a, "# x\n1\t0\t50\t50\to\n2\t50\t150\t100\tt\n").unwrap();
         std::fs::write(&b, "3\t0\t30\t30\tt\n").unwrap();
-        let pooled = Sample::load(&format!("{}+{}", a.display(), b.display())).unwrap();
+        let pooled = Sample::load(&format!("both={}+{}", a.display(), b.display())).unwrap();
+        assert_eq!(pooled.name, "both");
         assert_eq!(pooled.seconds, [3.0, 5.0, 10.0]);
         assert_eq!(pooled.out, 1);
         let stem = dir.path().join("cdf");

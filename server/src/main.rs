@@ -4,6 +4,7 @@
 
 use aarl_server::Profile;
 use aarl_server::run::standalone::{self, StandaloneOptions};
+use aarl_server::sim::config::InterceptModel;
 use clap::Parser;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -38,9 +39,13 @@ struct Cli {
     /// rcssserver constants: v15-takeaway or classic.
     #[arg(long, default_value = "v15-takeaway", value_parser = parse_profile)]
     profile: Profile,
-    /// A keeper holds while no taker is nearer than this (metres).
-    #[arg(long, default_value_t = 5.0)]
+    /// A keeper holds while no taker is nearer than this (metres): 10 as in keepaway_orla,
+    /// whose logs are the reference; 5 as in keepaway 0.6.
+    #[arg(long, default_value_t = aarl_server::sim::config::HOLD_DISTANCE_ORLA)]
     hold_distance: f64,
+    /// Interception skill: bounded (the default for now) or framework (keepaway's own).
+    #[arg(long, default_value = "bounded", value_parser = parse_intercept)]
+    intercept: InterceptModel,
     /// Episode time limit in cycles (none by default).
     #[arg(long)]
     timeout: Option<u64>,
@@ -78,6 +83,14 @@ fn serve(config: &std::path::Path, run_id: u64, out: &std::path::Path) -> ExitCo
             eprintln!("aarl-server: {e}");
             ExitCode::from(if e.is_bad_input() { 2 } else { 1 })
         }
+    }
+}
+
+fn parse_intercept(s: &str) -> Result<InterceptModel, String> {
+    match s {
+        "bounded" => Ok(InterceptModel::Bounded),
+        "framework" => Ok(InterceptModel::Framework),
+        _ => Err(format!("unknown intercept `{s}` (bounded or framework)")),
     }
 }
 
@@ -119,6 +132,7 @@ fn main() -> ExitCode {
         noiseless: cli.noiseless,
         profile: cli.profile,
         hold_distance: cli.hold_distance,
+        intercept: cli.intercept,
         episode_timeout: cli.timeout,
     };
     match standalone::run(&opts) {

@@ -46,9 +46,12 @@ pub struct WorldConfig {
     pub profile: Profile,
     /// Zero every random term of the physics.
     pub noiseless: bool,
-    /// A keeper with the ball holds while no taker is nearer than this (5 m in keepaway-0.6,
-    /// 10 m in the Takeaway fork).
+    /// A keeper with the ball holds while no taker is nearer than this: 10 m in keepaway_orla
+    /// (`player/HandCodedAgent.cc`, `WB_dist_to_T[0] > 10`), the Takeaway framework the
+    /// reference logs come from, and the default; 5 m in keepaway 0.6 (`tjpalmer/keepaway`).
     pub hold_distance: f64,
+    /// Which interception skill the keepers and takers use (see [`InterceptModel`]).
+    pub intercept: InterceptModel,
     /// Optional episode time limit in cycles (off in the server).
     pub episode_timeout: Option<u64>,
     pub taker_control: TakerControl,
@@ -59,6 +62,26 @@ pub struct WorldConfig {
     pub run_id: u64,
 }
 
+/// How players intercept the ball.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InterceptModel {
+    /// The earlier approximation: the search is bounded by the fastest opponent
+    /// (`getInterceptionPointBall`, not what keepaway runs). The default until the players'
+    /// perception is modelled: with exact perception the framework's interception makes the
+    /// keepers far too good (docs/fidelity.md).
+    #[default]
+    Bounded,
+    /// The framework's `BasicPlayer::intercept` over `predictCommandToInterceptBall`
+    /// ([`crate::sim::skills::intercept`]), without `interceptClose`.
+    Framework,
+}
+
+/// The keeper hold threshold of keepaway_orla (the default).
+pub const HOLD_DISTANCE_ORLA: f64 = 10.0;
+/// The keeper hold threshold of keepaway 0.6.
+pub const HOLD_DISTANCE_KEEPAWAY: f64 = 5.0;
+
 impl Default for WorldConfig {
     fn default() -> Self {
         WorldConfig {
@@ -66,7 +89,8 @@ impl Default for WorldConfig {
             field: 40.0,
             profile: Profile::V15Takeaway,
             noiseless: false,
-            hold_distance: 5.0,
+            hold_distance: HOLD_DISTANCE_ORLA,
+            intercept: InterceptModel::default(),
             episode_timeout: None,
             taker_control: TakerControl::Learning,
             observation: ObservationMode::Exact,

@@ -2,6 +2,7 @@
 //! policy of Stone, Sutton & Kuhlmann 2005; spec §2.3, §7.8), run every cycle for each keeper.
 
 use crate::sim::commands::Command;
+use crate::sim::config::InterceptModel;
 use crate::sim::geom::{V2, angle_at, v2};
 use crate::sim::params::Params;
 use crate::sim::physics::{Ball, Player};
@@ -24,10 +25,12 @@ pub const KEEPER_FACE: V2 = V2::new(52.5, 0.0);
 
 /// What a keeper remembers between cycles: the pass it started, so a multi-kick pass is
 /// carried through (`WM->getLastAction()` of the framework).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct KeeperMemory {
     /// Keeper id the last pass went to and the cycle of that kick.
     pub pass: Option<(usize, u64)>,
+    /// The interception point it chose last (see [`skills::intercept`]).
+    pub intercept: skills::InterceptMemory,
 }
 
 /// The state a keeper decision reads.
@@ -39,6 +42,7 @@ pub struct KeeperView<'a> {
     pub takers: &'a [Player],
     pub pred: &'a Predictions,
     pub hold_distance: f64,
+    pub intercept: InterceptModel,
     pub cycle: u64,
 }
 
@@ -89,13 +93,10 @@ pub fn decide(v: &KeeperView<'_>, k: usize, memory: &mut KeeperMemory) -> Comman
         return with_ball(v, k, memory);
     }
     if v.pred.fastest_keeper == k {
-        return skills::intercept(
-            p,
-            me,
-            v.pred,
-            v.pred.keeper_cycles[k],
-            v.pred.fastest_taker_cycles,
-        );
+        // Keepers play on the left: the framework's 0° is global 0°.
+        let cycles = (v.pred.keeper_cycles[k], v.pred.fastest_taker_cycles);
+        let memory = &mut memory.intercept;
+        return skills::intercept_with(v.intercept, p, me, v.pred, cycles, 0.0, v.cycle, memory);
     }
     get_open(v, k)
 }
@@ -169,6 +170,7 @@ mod tests {
             takers,
             pred,
             hold_distance: 5.0,
+            intercept: InterceptModel::Bounded,
             cycle: 10,
         }
     }

@@ -4,12 +4,14 @@
 //! accelerateBallToVelocity) and mark.
 
 use crate::sim::commands::{Command, kick_rate_for};
+use crate::sim::config::InterceptModel;
 use crate::sim::geom::{V2, ang_in_interval, dir, norm_angle, polar, rotate};
 use crate::sim::params::Params;
 use crate::sim::physics::{Ball, Player};
 use crate::sim::prediction::{
     HORIZON, Predictions, UNREACHABLE, WHEN_TO_TURN_DEG, drift, final_position,
 };
+use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 /// `getAngleForTurn`: the moment that turns `ang` (degrees) at speed `speed`, clipped.
@@ -114,9 +116,228 @@ pub fn move_to_pos(
     }
 }
 
-/// `predictCommandToMoveToPos`: turn only when the target lies clearly off the body line
-/// (or behind beyond `dist_back`), else dash with the power that arrives in `cycles`.
+/// `WorldModel::predictStateAfterCommand` for a dash or a turn, without noise: how the
+/// framework's players imagine a command will move them.
+pub fn predict_after(p: &Params, cmd: Command, me: &mut Player) {
+    match cmd {
+        Command::Dash { power } => {
+            let acc = power * p.dash_power_rate * p.effort;
+            me.vel += polar(acc.abs(), if acc < 0.0 { me.body + PI } else { me.body });
+            let speed = me.vel.norm();
+            if speed > p.player_speed_max {
+                me.vel *= p.player_speed_max / speed;
+            }
+        }
+        Command::Turn { moment } => {
+            let speed = me.vel.norm();
+            me.body = norm_angle(me.body + crate::sim::commands::turn_effect(p, moment, speed));
+        }
+        _ => {}
+    }
+    me.pos += me.vel;
+    me.vel *= p.player_decay;
+}
+
+/// `WorldModel::predictCommandToMoveToPos` (tjpalmer/keepaway `player/WorldModelPredict.cc`):
+/// the turn `predictCommandTurnTowards` asks for, else a dash with the power that arrives in
+/// `cycles`.
+///
+/// `predictCommandTurnTowards` turns while the target lies off the body line through where
+/// the drift puts me in `min(cycles, 4)` (by more than 0.9, 2 or 3 kickable distances as the
+/// target is within 10 m, 20 m or farther) or more than `dist_back` behind me. Its 7° test
+/// never stops it: `angTo + (bMoveBack) ? 180 : 0` parses as `(angTo + bMoveBack) ? 180 : 0`,
+/// so the angle it tests is 180°. When two or more turns are needed for a target less than
+/// `dist_back` away with fewer than 4 cycles left, it turns its back to the target instead if
+/// that puts the target within 0.9 kickable distances of the body line.
 pub fn move_command(p: &Params, me: &Player, target: V2, cycles: u32, dist_back: f64) -> Command {
+    let ka = p.kickable_area();
+    let from = drift(p, me.pos, me.vel, cycles.min(4));
+    let off_line = |body: f64| rotate(target - from, -body).y.abs();
+    let ang_to = |body: f64| norm_angle(dir(target - from) - body);
+    let dist = (me.pos - target).norm();
+    let ratio = if dist > 20.0 {
+        3.0
+    } else if dist > 10.0 {
+        2.0
+    } else {
+        0.9
+    };
+    let far = (from - target).norm() > dist_back;
+    let (mut sim, mut turns, mut first) = (*me, 0, None);
+    while (off_line(sim.body) > ratio * ka || (far && ang_to(sim.body).abs() > 0.5 * PI))
+        && turns < 5
+    {
+        let turn = Command::Turn {
+            moment: angle_for_turn(p, ang_to(sim.body).to_degrees(), sim.vel.norm()),
+        };
+        first.get_or_insert(turn);
+        predict_after(p, turn, &mut sim);
+        turns += 1;
+    }
+    if turns > 1 && cycles < 4 && !far {
+        let back = Command::Turn {
+            moment: angle_for_turn(
+                p,
+                norm_angle(ang_to(me.body) + PI).to_degrees(),
+                me.vel.norm(),
+            ),
+        };
+        let mut turned = *me;
+        predict_after(p, back, &mut turned);
+        if off_line(turned.body) < 0.9 * ka {
+            return back;
+        }
+    }
+    first.unwrap_or(Command::Dash {
+        power: power_for_dash(p, target - me.pos, me.body, me.vel, cycles),
+    })
+}
+
+/// The interception skill a player runs, as the world's [`InterceptModel`] says.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the inputs of both models: the player, the shared prediction, its memory"
+)]
+pub fn intercept_with(
+    model: InterceptModel,
+    p: &Params,
+    me: &Player,
+    pred: &Predictions,
+    (my_cycles, opponent_cycles): (u32, u32),
+    face: f64,
+    cycle: u64,
+    memory: &mut InterceptMemory,
+) -> Command {
+    match model {
+        InterceptModel::Bounded => intercept_bounded(p, me, pred, my_cycles, opponent_cycles),
+        InterceptModel::Framework => intercept(p, me, pred, face, cycle, memory),
+    }
+}
+
+/// What `predictCommandToInterceptBall` remembers between cycles (a function-level `static`
+/// upstream, so one per player process): when it was last asked, and the point it chose.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct InterceptMemory {
+    pub last: Option<(u64, V2)>,
+}
+
+/// The ball's noise-free position after `cycles` (beyond the shared prediction's horizon by
+/// the geometric series, as `predictPosAfterNrCycles` does).
+fn ball_after(p: &Params, pred: &Predictions, cycles: u32) -> V2 {
+    if cycles as usize <= HORIZON {
+        return pred.ball_pos[cycles as usize];
+    }
+    let d = p.ball_decay;
+    pred.ball_pos[0] + pred.ball_vel[0] * ((1.0 - d.powi(cycles as i32)) / (1.0 - d))
+}
+
+/// `BasicPlayer::intercept` over `WorldModel::predictCommandToInterceptBall` (tjpalmer/keepaway
+/// `player/BasicPlayer.cc`, `player/WorldModelPredict.cc`). For each of the next 30 cycles it
+/// simulates my own move controller ([`move_command`] with the cycles left, arriving just in
+/// time) towards where the free ball will be, and takes the first cycle at which that puts
+/// the ball within kickable distance; no opponent bounds the search. It keeps last cycle's
+/// point while that stays reachable within two cycles of the first (hysteresis), goes to the
+/// ball's rest point (after 100 cycles) when nothing is reachable, and when the drift already
+/// takes me within 0.5 m of the point turns to face `face` (the framework's global 0°, in the
+/// player's own half-field frame: 0 for keepers, π for takers).
+///
+/// Not ported: `interceptClose`, the framework's special case for a point less than 3 cycles
+/// away; the move controller is used there too.
+pub fn intercept(
+    p: &Params,
+    me: &Player,
+    pred: &Predictions,
+    face: f64,
+    cycle: u64,
+    memory: &mut InterceptMemory,
+) -> Command {
+    const NONE: u32 = 100;
+    let ka = p.kickable_area();
+    // Not asked in the last two cycles: the old point is forgotten.
+    let old = memory
+        .last
+        .filter(|&(c, _)| cycle.saturating_sub(c) <= 2)
+        .map(|(_, point)| point);
+    let (mut first, mut min_cycles, mut old_cycles) = (NONE, NONE, None::<u32>);
+    let (mut dist_of_intercept, mut min_old) = (10.0f64, 100.0f64);
+    // The farthest I can be after i cycles: full-power dashes straight on from my velocity.
+    // Points beyond it cannot pass the controller test, so it is not simulated for them
+    // (this only saves time; the chosen point is the same).
+    let (dash, speed0) = (p.max_power * p.dash_power_rate * p.effort, me.vel.norm());
+    let (mut run_v, mut run_x, mut geo, mut decay_i) = (0.0f64, 0.0f64, 0.0f64, 1.0f64);
+    for i in 0..=HORIZON as u32 {
+        if i > 0 {
+            run_v = (run_v + dash).min(p.player_speed_max);
+            run_x += run_v;
+            run_v *= p.player_decay;
+            geo += decay_i;
+            decay_i *= p.player_decay;
+        }
+        let ball = pred.ball_pos[i as usize];
+        if (ball - me.pos).norm() > speed0 * geo + run_x + ka {
+            continue;
+        }
+        // Once the first point is found, a later cycle can only change the choice through
+        // the two tests below; skip simulating one that can pass neither.
+        let to_old = old.map_or(f64::INFINITY, |o| (ball - o).norm());
+        if min_cycles != NONE
+            && i > min_cycles + 3
+            && old_cycles.is_none_or(|o| i > o + 3)
+            && to_old >= min_old.min(1.0)
+        {
+            continue;
+        }
+        let ball_speed = if i == 0 {
+            pred.ball_vel[0].norm()
+        } else {
+            (ball - pred.ball_pos[i as usize - 1]).norm()
+        };
+        let pos_pred = drift(p, me.pos, me.vel, i.min(4));
+        if (pos_pred - ball).norm() / p.player_speed_max > f64::from(i) + ka {
+            continue;
+        }
+        let mut sim = *me;
+        for j in 0..i {
+            let cmd = move_command(p, &sim, ball, i - j, 2.5);
+            predict_after(p, cmd, &mut sim);
+        }
+        let d = (sim.pos - ball).norm();
+        if d >= ka {
+            continue;
+        }
+        if min_cycles == NONE {
+            (first, min_cycles) = (i, i);
+        }
+        if to_old < min_old.min(1.0) && d < 0.7 * ka && ball_speed > 0.6 {
+            old_cycles = Some(i);
+            dist_of_intercept = d;
+            min_old = to_old;
+        } else if d < dist_of_intercept
+            && dist_of_intercept > 0.5 * ka
+            && (i <= min_cycles + 3 || old_cycles.is_some_and(|o| i <= o + 3))
+        {
+            min_cycles = i;
+            dist_of_intercept = d;
+            if old_cycles == Some(i - 1) {
+                old_cycles = Some(i);
+            }
+        }
+    }
+    let chosen = match old_cycles {
+        Some(o) if min_cycles <= o + 2 => o,
+        _ => first,
+    };
+    let target = ball_after(p, pred, chosen);
+    memory.last = Some((cycle, target));
+    if (drift(p, me.pos, me.vel, chosen.min(4)) - target).norm() < 0.5 {
+        return turn_body_to_point(p, me, me.pos + polar(1.0, face), 1);
+    }
+    move_command(p, me, target, chosen, 2.5)
+}
+
+/// The move controller of [`InterceptModel::Bounded`]: [`move_command`] with a 7° gate on
+/// turning and without the back-turn case.
+fn move_command_gated(p: &Params, me: &Player, target: V2, cycles: u32, dist_back: f64) -> Command {
     let from = drift(p, me.pos, me.vel, cycles.min(4));
     let rel = target - from;
     let lateral = rotate(rel, -me.body).y.abs();
@@ -142,12 +363,12 @@ pub fn move_command(p: &Params, me: &Player, target: V2, cycles: u32, dist_back:
     }
 }
 
-/// `intercept`: move towards the interception point. As in the framework's
-/// `getInterceptionPointBall`, the search for my own point does not look further than two
-/// cycles past the fastest opponent's interception (`opponent_cycles`); if I cannot get there
-/// first I go to where the ball will be when that opponent reaches it (with nobody reaching
-/// it, the final predicted position).
-pub fn intercept(
+/// [`InterceptModel::Bounded`]: move towards the interception point found as in the
+/// framework's `getInterceptionPointBall` (which keepaway itself never calls): the search for
+/// my own point does not look further than two cycles past the fastest opponent's interception
+/// (`opponent_cycles`); if I cannot get there first I go to where the ball will be when that
+/// opponent reaches it (with nobody reaching it, the final predicted position).
+pub fn intercept_bounded(
     p: &Params,
     me: &Player,
     pred: &Predictions,
@@ -166,7 +387,7 @@ pub fn intercept(
     if (drift(p, me.pos, me.vel, cycles.min(4)) - target).norm() < 0.5 {
         return turn_body_to_point(p, me, pred.ball_at(1), 1);
     }
-    move_command(p, me, target, cycles.max(1), 2.5)
+    move_command_gated(p, me, target, cycles.max(1), 2.5)
 }
 
 /// `accelerateBallToVelocity`.
@@ -410,6 +631,67 @@ mod tests {
         );
         assert!(
             matches!(dash_to_point(&p, &me, v2(-5.0, 0.0), 1), Command::Dash { power } if power == -100.0)
+        );
+    }
+
+    fn prediction_for(p: &Params, ball: Ball) -> Predictions {
+        let mut pred = Predictions::default();
+        pred.update(p, 40.0, &ball, &[Player::default()], &[]);
+        pred
+    }
+
+    /// The framework's intercept goes for its own first reachable point (no opponent in the
+    /// inputs at all), remembers it, and faces 0° when the drift already takes it there.
+    #[test]
+    fn framework_intercept_runs_to_its_first_reachable_point() {
+        let p = Params::v15().noiseless();
+        let me = Player::default();
+        // A ball rolling across 8 m ahead: reachable within the horizon, dash towards it.
+        let pred = prediction_for(
+            &p,
+            Ball {
+                pos: v2(8.0, -3.0),
+                vel: v2(0.0, 0.5),
+                ..Ball::default()
+            },
+        );
+        let mut memory = InterceptMemory::default();
+        let cmd = intercept(&p, &me, &pred, 0.0, 40, &mut memory);
+        let (at, point) = memory.last.unwrap();
+        assert_eq!(at, 40);
+        assert!(
+            point.x == 8.0 && point.y > -3.0,
+            "a point on the ball's path: {point}"
+        );
+        // Reached by simulating the controller: it is within kickable distance by then.
+        let mut sim = me;
+        let cycles = (0..=HORIZON).find(|&i| pred.ball_pos[i] == point).unwrap() as u32;
+        for j in 0..cycles {
+            let c = move_command(&p, &sim, point, cycles - j, 2.5);
+            predict_after(&p, c, &mut sim);
+        }
+        assert!((sim.pos - point).norm() < p.kickable_area());
+        assert!(
+            matches!(cmd, Command::Dash { power } if power > 0.0)
+                || matches!(cmd, Command::Turn { .. })
+        );
+
+        // A ball at rest 0.3 m away: already there, so it turns to face the framework's 0°.
+        let still = prediction_for(
+            &p,
+            Ball {
+                pos: v2(0.3, 0.0),
+                ..Ball::default()
+            },
+        );
+        let facing_left = Player {
+            body: 1.0,
+            ..Player::default()
+        };
+        let cmd = intercept(&p, &facing_left, &still, 0.0, 41, &mut memory);
+        assert!(
+            matches!(cmd, Command::Turn { moment } if moment < 0.0),
+            "{cmd:?}"
         );
     }
 

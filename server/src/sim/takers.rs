@@ -2,6 +2,7 @@
 //! and the execution of a learning taker's macro action (spec §3.2, §7.9).
 
 use crate::sim::commands::{Command, tackle_fail_probability};
+use crate::sim::config::InterceptModel;
 use crate::sim::geom::{V2, in_cone};
 use crate::sim::params::Params;
 use crate::sim::physics::{Ball, Player};
@@ -21,7 +22,12 @@ pub struct TakerView<'a> {
     pub keepers: &'a [Player],
     pub takers: &'a [Player],
     pub pred: &'a Predictions,
+    pub intercept: InterceptModel,
+    pub cycle: u64,
 }
+
+/// Takers play on the right, so the framework's 0° in their (mirrored) frame is global 180°.
+const TAKER_ZERO_DEG: f64 = std::f64::consts::PI;
 
 /// A learning taker's macro action with its target resolved at the decision.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -64,7 +70,7 @@ pub fn most_open_keeper(v: &TakerView<'_>, with_ball: usize) -> usize {
 /// The framework's hand-coded taker: keep the ball if I have it; the two closest chase (with
 /// more than two takers the rest mark the most open keeper); don't disturb a teammate who
 /// has the ball.
-pub fn keepaway(v: &TakerView<'_>, t: usize) -> Command {
+pub fn keepaway(v: &TakerView<'_>, t: usize, memory: &mut skills::InterceptMemory) -> Command {
     let p = v.p;
     let me = &v.takers[t];
     if holds(v, t) {
@@ -87,18 +93,28 @@ pub fn keepaway(v: &TakerView<'_>, t: usize) -> Command {
     if other != t && other_dist < ka && other_dist <= closest_keeper {
         return skills::turn_body_to_point(p, me, v.pred.ball_at(1), 1);
     }
-    skills::intercept(
+    let cycles = (v.pred.taker_cycles[t], v.pred.fastest_keeper_cycles());
+    skills::intercept_with(
+        v.intercept,
         p,
         me,
         v.pred,
-        v.pred.taker_cycles[t],
-        v.pred.fastest_keeper_cycles(),
+        cycles,
+        TAKER_ZERO_DEG,
+        v.cycle,
+        memory,
     )
 }
 
 /// A learning taker executing its macro action this cycle, with the holdBall override.
 /// With `use_tackle`, TackleBall tackles when the tackle could succeed.
-pub fn learning(v: &TakerView<'_>, t: usize, action: Macro, use_tackle: bool) -> Command {
+pub fn learning(
+    v: &TakerView<'_>,
+    t: usize,
+    action: Macro,
+    use_tackle: bool,
+    memory: &mut skills::InterceptMemory,
+) -> Command {
     let p = v.p;
     let me = &v.takers[t];
     if holds(v, t) {
@@ -109,13 +125,9 @@ pub fn learning(v: &TakerView<'_>, t: usize, action: Macro, use_tackle: bool) ->
             if use_tackle && tackle_fail_probability(p, me, v.ball.pos) < 1.0 {
                 Command::Tackle { arg: 0.0 }
             } else {
-                skills::intercept(
-                    p,
-                    me,
-                    v.pred,
-                    v.pred.taker_cycles[t],
-                    v.pred.fastest_keeper_cycles(),
-                )
+                let cycles = (v.pred.taker_cycles[t], v.pred.fastest_keeper_cycles());
+                let (zero, cycle) = (TAKER_ZERO_DEG, v.cycle);
+                skills::intercept_with(v.intercept, p, me, v.pred, cycles, zero, cycle, memory)
             }
         }
         Macro::MarkKeeper(k) => skills::mark(p, me, v.keepers[k].pos, v.ball.pos),
@@ -152,17 +164,20 @@ mod tests {
             keepers: &keepers,
             takers: &takers,
             pred: &pred,
+            intercept: InterceptModel::Bounded,
+            cycle: 0,
         };
+        let mut memory = skills::InterceptMemory::default();
         assert_eq!(pred.fastest_keeper, 0);
         // Keeper 0 holds the ball: its own "cone" is empty, and it is first in id order.
         assert_eq!(most_open_keeper(&v, 0), 0);
         assert_eq!(
-            keepaway(&v, 2),
+            keepaway(&v, 2, &mut memory),
             skills::mark(&p, &takers[2], keepers[0].pos, ball.pos)
         );
         assert_eq!(
-            keepaway(&v, 1),
-            skills::intercept(
+            keepaway(&v, 1, &mut memory),
+            skills::intercept_bounded(
                 &p,
                 &takers[1],
                 &pred,

@@ -14,6 +14,7 @@ use crate::sim::physics::{self, Ball, CollisionScratch, MAX_BODIES, Player};
 use crate::sim::prediction::Predictions;
 use crate::sim::referee::{self, Referee};
 use crate::sim::rng::Streams;
+use crate::sim::skills::InterceptMemory;
 use crate::sim::takers::{self, Macro, TakerView};
 use aarl_protocol::{
     ActionMsg, DECISION_PERIOD, EndReason, Header, MAX_KEEPERS, MAX_TAKERS, Observation,
@@ -44,6 +45,8 @@ pub struct World {
     keepers: [Player; MAX_KEEPERS],
     takers: [Player; MAX_TAKERS],
     memory: [KeeperMemory; MAX_KEEPERS],
+    /// Each taker's interception memory (the keepers' is in their [`KeeperMemory`]).
+    taker_memory: [InterceptMemory; MAX_TAKERS],
     macros: [Macro; MAX_TAKERS],
     referee: Referee,
     streams: Streams,
@@ -100,6 +103,7 @@ impl World {
                 ..Player::default()
             }; MAX_TAKERS],
             memory: [KeeperMemory::default(); MAX_KEEPERS],
+            taker_memory: [InterceptMemory::default(); MAX_TAKERS],
             macros: [Macro::TackleBall; MAX_TAKERS],
             referee: Referee::default(),
             streams: Streams::new(seed),
@@ -286,6 +290,7 @@ impl World {
             keepers,
             takers,
             memory,
+            taker_memory,
             macros,
             pred,
             commands,
@@ -300,6 +305,7 @@ impl World {
             takers: &takers[..n],
             pred,
             hold_distance: config.hold_distance,
+            intercept: config.intercept,
             cycle: *cycle,
         };
         for k in 0..nk {
@@ -311,12 +317,15 @@ impl World {
             keepers: &keepers[..nk],
             takers: &takers[..n],
             pred,
+            intercept: config.intercept,
+            cycle: *cycle,
         };
         for t in 0..n {
+            let memory = &mut taker_memory[t];
             commands[nk + t] = match config.taker_control {
-                TakerControl::Keepaway => takers::keepaway(&tv, t),
+                TakerControl::Keepaway => takers::keepaway(&tv, t, memory),
                 TakerControl::Learning => {
-                    takers::learning(&tv, t, macros[t], config.tackle_ball_uses_tackle)
+                    takers::learning(&tv, t, macros[t], config.tackle_ball_uses_tackle, memory)
                 }
             };
         }
@@ -441,6 +450,7 @@ impl World {
         );
         self.referee = Referee::default();
         self.memory = [KeeperMemory::default(); MAX_KEEPERS];
+        self.taker_memory = [InterceptMemory::default(); MAX_TAKERS];
         self.macros = [Macro::TackleBall; MAX_TAKERS];
     }
 }
