@@ -4,7 +4,7 @@
 //! CDFs (PNG and SVG). Reads keepaway `.kwy` logs (rcssserver's or ours) and `episodes.csv`
 //! (or a run folder); `A.kwy+B.kwy` pools the logs of one setup, `LABEL=LOG` names a log.
 
-use crate::experiment::plot::{FAMILY, register_font};
+use crate::experiment::plot::{FAMILY, PALETTE, register_font};
 use crate::experiment::stats::{KolmogorovSmirnov, ks_two_sample};
 use aarl_protocol::EndReason;
 use aarl_server::run::episodes::read_any;
@@ -128,14 +128,14 @@ pub fn main(args: CompareArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-const COLOURS: [RGBColor; 6] = [
-    RGBColor(0, 0, 0),
-    RGBColor(213, 94, 0),
-    RGBColor(0, 114, 178),
-    RGBColor(0, 158, 115),
-    RGBColor(204, 121, 167),
-    RGBColor(230, 159, 0),
-];
+/// The reference in black, the others from the project's palette.
+fn colour(i: usize) -> RGBColor {
+    if i == 0 {
+        RGBColor(0, 0, 0)
+    } else {
+        PALETTE[(i - 1) % PALETTE.len()]
+    }
+}
 
 /// The empirical CDFs of the samples, the reference in black, on a log time axis (durations
 /// span seconds to minutes).
@@ -186,7 +186,7 @@ fn draw<DB: DrawingBackend>(
         .draw()
         .map_err(err)?;
     for (i, s) in samples.iter().enumerate() {
-        let c = COLOURS[i % COLOURS.len()];
+        let c = colour(i);
         let n = s.seconds.len() as f64;
         let steps = s.seconds.iter().enumerate().flat_map(|(k, &x)| {
             let x = x.max(lo);

@@ -76,6 +76,28 @@ fn shm_and_in_process_write_the_same_episodes_and_so_do_two_shm_runs() {
         ],
     );
     assert_ne!(reference, episodes_csv(&d));
+    // Quantised views: each taker marks the keeper it saw as K_p (the action message names it),
+    // the same over shm and in-process.
+    let quantized = [
+        "--takers",
+        "3",
+        "--hours",
+        "0.1",
+        "--seed",
+        "11",
+        "--strategy",
+        "hand-coded",
+        "--observation",
+        "quantized",
+    ];
+    let e = dir.path().join("quantized-shm");
+    let f = dir.path().join("quantized-in-process");
+    run_ok(&e, &quantized);
+    let mut in_process = quantized.to_vec();
+    in_process.extend(["--transport", "in-process"]);
+    run_ok(&f, &in_process);
+    assert!(episodes_csv(&e).lines().count() > 1);
+    assert_eq!(episodes_csv(&e), episodes_csv(&f));
 }
 
 #[test]

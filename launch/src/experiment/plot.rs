@@ -59,16 +59,19 @@ pub fn write_plots(svg: &Path, png: &Path, panels: &[Panel<'_>]) -> Result<(), P
     Ok(())
 }
 
+/// Colour-blind-safe colours for series that have no fixed colour.
+pub(crate) const PALETTE: [RGBColor; 6] = [
+    RGBColor(0, 158, 115),
+    RGBColor(230, 159, 0),
+    RGBColor(204, 121, 167),
+    RGBColor(86, 180, 233),
+    RGBColor(120, 94, 240),
+    RGBColor(140, 86, 75),
+];
+
 /// Fixed colours for the paper's strategies, so every plot of the project reads the same.
 fn colour(strategy: &str, index: usize) -> RGBColor {
-    const OTHERS: [RGBColor; 6] = [
-        RGBColor(0, 158, 115),
-        RGBColor(230, 159, 0),
-        RGBColor(204, 121, 167),
-        RGBColor(86, 180, 233),
-        RGBColor(120, 94, 240),
-        RGBColor(140, 86, 75),
-    ];
+    const OTHERS: [RGBColor; 6] = PALETTE;
     match strategy {
         "aarl" if index == 0 => RGBColor(213, 94, 0),
         "sarsa" if index == 0 => RGBColor(0, 114, 178),

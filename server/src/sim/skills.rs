@@ -138,6 +138,18 @@ pub fn predict_after(p: &Params, cmd: Command, me: &mut Player) {
     me.vel *= p.player_decay;
 }
 
+/// How far off the body line, in kickable distances, a target `dist` away may lie before
+/// `predictCommandTurnTowards` turns (its `> 30 → 4.0` case is overwritten by the next `if`).
+fn turn_ratio(dist: f64) -> f64 {
+    if dist > 20.0 {
+        3.0
+    } else if dist > 10.0 {
+        2.0
+    } else {
+        0.9
+    }
+}
+
 /// `WorldModel::predictCommandToMoveToPos` (tjpalmer/keepaway `player/WorldModelPredict.cc`):
 /// the turn `predictCommandTurnTowards` asks for, else a dash with the power that arrives in
 /// `cycles`.
@@ -154,14 +166,7 @@ pub fn move_command(p: &Params, me: &Player, target: V2, cycles: u32, dist_back:
     let from = drift(p, me.pos, me.vel, cycles.min(4));
     let off_line = |body: f64| rotate(target - from, -body).y.abs();
     let ang_to = |body: f64| norm_angle(dir(target - from) - body);
-    let dist = (me.pos - target).norm();
-    let ratio = if dist > 20.0 {
-        3.0
-    } else if dist > 10.0 {
-        2.0
-    } else {
-        0.9
-    };
+    let ratio = turn_ratio((me.pos - target).norm());
     let far = (from - target).norm() > dist_back;
     let (mut sim, mut turns, mut first) = (*me, 0, None);
     while (off_line(sim.body) > ratio * ka || (far && ang_to(sim.body).abs() > 0.5 * PI))
@@ -342,14 +347,7 @@ fn move_command_gated(p: &Params, me: &Player, target: V2, cycles: u32, dist_bac
     let rel = target - from;
     let lateral = rotate(rel, -me.body).y.abs();
     let ang_to = norm_angle(dir(rel) - me.body);
-    let dist = (me.pos - target).norm();
-    let ratio = if dist > 20.0 {
-        3.0
-    } else if dist > 10.0 {
-        2.0
-    } else {
-        0.9
-    };
+    let ratio = turn_ratio((me.pos - target).norm());
     let off_line = lateral > ratio * p.kickable_area();
     let behind = rel.norm() > dist_back && ang_to.abs() > 0.5 * PI;
     if (off_line || behind) && ang_to.abs() > WHEN_TO_TURN_DEG.to_radians() {
