@@ -4,7 +4,7 @@
 
 use aarl_server::Profile;
 use aarl_server::run::standalone::{self, StandaloneOptions};
-use aarl_server::sim::config::InterceptModel;
+use aarl_server::sim::config::{InterceptModel, Perception};
 use clap::Parser;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -43,9 +43,13 @@ struct Cli {
     /// whose logs are the reference; 5 as in keepaway 0.6.
     #[arg(long, default_value_t = aarl_server::sim::config::HOLD_DISTANCE_ORLA)]
     hold_distance: f64,
-    /// Interception skill: bounded (the default for now) or framework (keepaway's own).
-    #[arg(long, default_value = "bounded", value_parser = parse_intercept)]
+    /// Interception skill: framework (keepaway's own, the default) or bounded (earlier runs).
+    #[arg(long, default_value = "framework", value_parser = parse_intercept)]
     intercept: InterceptModel,
+    /// What the hand-coded players decide on: framework (their own world models from see and
+    /// hear messages, the default) or exact (the state, as in earlier runs).
+    #[arg(long, default_value = "framework", value_parser = parse_perception)]
+    perception: Perception,
     /// Episode time limit in cycles (none by default).
     #[arg(long)]
     timeout: Option<u64>,
@@ -94,6 +98,14 @@ fn parse_intercept(s: &str) -> Result<InterceptModel, String> {
     }
 }
 
+fn parse_perception(s: &str) -> Result<Perception, String> {
+    match s {
+        "exact" => Ok(Perception::Exact),
+        "framework" => Ok(Perception::Framework),
+        _ => Err(format!("unknown perception `{s}` (exact or framework)")),
+    }
+}
+
 fn parse_profile(s: &str) -> Result<Profile, String> {
     match s {
         "v15-takeaway" => Ok(Profile::V15Takeaway),
@@ -133,6 +145,7 @@ fn main() -> ExitCode {
         profile: cli.profile,
         hold_distance: cli.hold_distance,
         intercept: cli.intercept,
+        perception: cli.perception,
         episode_timeout: cli.timeout,
     };
     match standalone::run(&opts) {

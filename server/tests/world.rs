@@ -107,6 +107,7 @@ fn standalone_csv(seed: u64, dir: &std::path::Path) -> Vec<u8> {
         profile: Profile::V15Takeaway,
         hold_distance: 5.0,
         intercept: aarl_server::sim::config::InterceptModel::Bounded,
+        perception: aarl_server::sim::config::Perception::Exact,
         episode_timeout: None,
     };
     let summary = standalone::run(&opts).unwrap();

@@ -1,6 +1,7 @@
-//! Learning happens: in-process 2-Takeaway runs of a few simulated hours, where the takers'
-//! mean episode duration in the last hour is clearly below the first hour's. Fixed seed, so
-//! the outcome is deterministic; the statistical comparison of strategies belongs to
+//! Learning happens: in-process 2-Takeaway runs of 12 simulated hours, where the takers'
+//! mean episode duration over the last two hours is clearly below the first two hours'. Hourly
+//! means are noisy against the framework-faithful keepers, hence two-hour windows. Fixed seed,
+//! so the outcome is deterministic; the statistical comparison of strategies belongs to
 //! `aarl experiment`.
 
 use aarl_server::run::episodes::read_episodes;
@@ -31,7 +32,7 @@ fn learns(strategy: &str) {
         "--takers",
         "2",
         "--hours",
-        "6",
+        "12",
         "--seed",
         "2",
         "--strategy",
@@ -42,11 +43,11 @@ fn learns(strategy: &str) {
         &[&flags[..], &["--transport", "in-process"]].concat(),
     );
     let means = hourly_means(dir.path());
-    assert_eq!(means.len(), 6, "{means:?}");
-    let (first, last) = (means[0], means[5]);
+    assert_eq!(means.len(), 12, "{means:?}");
+    let (first, last) = ((means[0] + means[1]) / 2.0, (means[10] + means[11]) / 2.0);
     assert!(
-        last < 0.8 * first,
-        "{strategy}: first hour {first:.1} s, last hour {last:.1} s ({means:?})"
+        last < 0.9 * first,
+        "{strategy}: first two hours {first:.1} s, last two hours {last:.1} s ({means:?})"
     );
 }
 

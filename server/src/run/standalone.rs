@@ -3,7 +3,7 @@
 
 use crate::run::episodes::{Summary, write_json_atomic};
 use crate::run::serve::{ServeError, ServeSetup, serve_session};
-use crate::sim::config::{InterceptModel, ObservationMode, TakerControl, WorldConfig};
+use crate::sim::config::{InterceptModel, ObservationMode, Perception, TakerControl, WorldConfig};
 use crate::sim::params::Profile;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -21,6 +21,7 @@ pub struct StandaloneOptions {
     pub profile: Profile,
     pub hold_distance: f64,
     pub intercept: InterceptModel,
+    pub perception: Perception,
     pub episode_timeout: Option<u64>,
 }
 
@@ -34,6 +35,7 @@ impl StandaloneOptions {
             noiseless: self.noiseless,
             hold_distance: self.hold_distance,
             intercept: self.intercept,
+            perception: self.perception,
             episode_timeout: self.episode_timeout,
             taker_control: TakerControl::Keepaway,
             observation: ObservationMode::Exact,

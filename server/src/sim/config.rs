@@ -52,6 +52,8 @@ pub struct WorldConfig {
     pub hold_distance: f64,
     /// Which interception skill the keepers and takers use (see [`InterceptModel`]).
     pub intercept: InterceptModel,
+    /// What the hand-coded players decide on (see [`Perception`]).
+    pub perception: Perception,
     /// Optional episode time limit in cycles (off in the server).
     pub episode_timeout: Option<u64>,
     pub taker_control: TakerControl,
@@ -67,13 +69,23 @@ pub struct WorldConfig {
 #[serde(rename_all = "kebab-case")]
 pub enum InterceptModel {
     /// The earlier approximation: the search is bounded by the fastest opponent
-    /// (`getInterceptionPointBall`, not what keepaway runs). The default until the players'
-    /// perception is modelled: with exact perception the framework's interception makes the
-    /// keepers far too good (docs/fidelity.md).
-    #[default]
+    /// (`getInterceptionPointBall`, which keepaway never calls); kept to reproduce earlier runs.
     Bounded,
     /// The framework's `BasicPlayer::intercept` over `predictCommandToInterceptBall`
-    /// ([`crate::sim::skills::intercept`]), without `interceptClose`.
+    /// ([`crate::sim::skills::intercept`]), without `interceptClose` (the default).
+    #[default]
+    Framework,
+}
+
+/// What the hand-coded keepers and takers know when they decide.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Perception {
+    /// The exact state, every cycle (earlier runs).
+    Exact,
+    /// The keepaway framework's world model from `see` and `hear` messages
+    /// ([`crate::sim::perception`]; the default).
+    #[default]
     Framework,
 }
 
@@ -91,6 +103,7 @@ impl Default for WorldConfig {
             noiseless: false,
             hold_distance: HOLD_DISTANCE_ORLA,
             intercept: InterceptModel::default(),
+            perception: Perception::default(),
             episode_timeout: None,
             taker_control: TakerControl::Learning,
             observation: ObservationMode::Exact,

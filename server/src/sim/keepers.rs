@@ -44,6 +44,10 @@ pub struct KeeperView<'a> {
     pub hold_distance: f64,
     pub intercept: InterceptModel,
     pub cycle: u64,
+    /// Whether the deciding keeper's world model knows every player well enough for the
+    /// keeper state variables; if not, a keeper with the ball holds (`keeperWithBall`'s
+    /// "clueless" case). Always true with exact perception.
+    pub sure: bool,
 }
 
 /// The hand-coded hold-or-pass choice: `None` to hold, `Some(i)` to pass to the i-th closest
@@ -106,6 +110,7 @@ fn with_ball(v: &KeeperView<'_>, k: usize, memory: &mut KeeperMemory) -> Command
     let me = &v.keepers[k];
     let target = match memory.pass {
         Some((to, at)) if at + 1 == v.cycle => Some(to),
+        _ if !v.sure => None,
         _ => hand_coded_choice(v).map(|i| {
             let mut by_me = [0usize; MAX_KEEPERS];
             let nk = v.keepers.len();
@@ -172,6 +177,7 @@ mod tests {
             hold_distance: 5.0,
             intercept: InterceptModel::Bounded,
             cycle: 10,
+            sure: true,
         }
     }
 

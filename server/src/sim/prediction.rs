@@ -235,6 +235,20 @@ impl Predictions {
         keepers: &[Player],
         takers: &[Player],
     ) {
+        self.update_with(p, field, ball, keepers, takers, true);
+    }
+
+    /// [`Predictions::update`], leaving out the takers' interception cycles when nobody reads
+    /// them (only [`crate::sim::config::InterceptModel::Bounded`] does).
+    pub fn update_with(
+        &mut self,
+        p: &Params,
+        field: f64,
+        ball: &Ball,
+        keepers: &[Player],
+        takers: &[Player],
+        taker_cycles: bool,
+    ) {
         self.ball_pos[0] = ball.pos;
         self.ball_vel[0] = ball.vel;
         for i in 1..=HORIZON {
@@ -266,7 +280,7 @@ impl Predictions {
         }
         self.fastest_keeper = fastest;
         self.fastest_taker_cycles = UNREACHABLE;
-        for (t, pl) in takers.iter().enumerate() {
+        for (t, pl) in takers.iter().enumerate().filter(|_| taker_cycles) {
             self.taker_cycles[t] = interception_cycles_with(p, &table, pl, &self.ball_pos, HORIZON);
             self.fastest_taker_cycles = self.fastest_taker_cycles.min(self.taker_cycles[t]);
         }

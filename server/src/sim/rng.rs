@@ -14,6 +14,8 @@ pub enum Stream {
     Resets,
     /// Tie-breaks inside the simulation (e.g. coincident bodies in a collision).
     TieBreaks,
+    /// The hand-coded players' perception: see phases, missing details, whom they hear.
+    Perception,
     /// Agent `i` (exploration of a learner); `i` is a global agent index.
     Agent(u32),
 }
@@ -24,6 +26,7 @@ impl Stream {
             Stream::Physics => 1,
             Stream::Resets => 2,
             Stream::TieBreaks => 3,
+            Stream::Perception => 4,
             Stream::Agent(i) => 0x100 + i as u64,
         }
     }
@@ -47,6 +50,7 @@ pub struct Streams {
     pub physics: Pcg64Mcg,
     pub resets: Pcg64Mcg,
     pub tie_breaks: Pcg64Mcg,
+    pub perception: Pcg64Mcg,
 }
 
 impl Streams {
@@ -55,6 +59,7 @@ impl Streams {
             physics: stream_rng(master, Stream::Physics),
             resets: stream_rng(master, Stream::Resets),
             tie_breaks: stream_rng(master, Stream::TieBreaks),
+            perception: stream_rng(master, Stream::Perception),
         }
     }
 }

@@ -63,6 +63,14 @@ pub fn turn_body_to_point(p: &Params, me: &Player, target: V2, cycles: u32) -> C
     }
 }
 
+/// `searchBall`: turn 60° towards the side where the ball was last believed to be (the
+/// framework keeps that side for 3 cycles; here it is re-read each cycle).
+pub fn search_ball(p: &Params, me: &Player, believed_ball: V2) -> Command {
+    let rel = norm_angle(dir(believed_ball - me.pos) - me.body);
+    let sign = if rel >= 0.0 { 1.0 } else { -1.0 };
+    turn_body_to_point(p, me, me.pos + polar(1.0, me.body + sign * PI / 3.0), 1)
+}
+
 /// `dashToPoint`.
 pub fn dash_to_point(p: &Params, me: &Player, target: V2, cycles: u32) -> Command {
     Command::Dash {
@@ -121,8 +129,9 @@ pub fn move_to_pos(
 pub fn predict_after(p: &Params, cmd: Command, me: &mut Player) {
     match cmd {
         Command::Dash { power } => {
+            // polar(|acc|, body or body + 180°) is acc times the body's unit vector.
             let acc = power * p.dash_power_rate * p.effort;
-            me.vel += polar(acc.abs(), if acc < 0.0 { me.body + PI } else { me.body });
+            me.vel += polar(acc, me.body);
             let speed = me.vel.norm();
             if speed > p.player_speed_max {
                 me.vel *= p.player_speed_max / speed;
@@ -163,20 +172,33 @@ fn turn_ratio(dist: f64) -> f64 {
 /// that puts the target within 0.9 kickable distances of the body line.
 pub fn move_command(p: &Params, me: &Player, target: V2, cycles: u32, dist_back: f64) -> Command {
     let ka = p.kickable_area();
-    let from = drift(p, me.pos, me.vel, cycles.min(4));
-    let off_line = |body: f64| rotate(target - from, -body).y.abs();
-    let ang_to = |body: f64| norm_angle(dir(target - from) - body);
+    // drift(p, pos, vel, min(cycles, 4)) without powi: this runs in the interception search.
+    let (mut geo, mut dk) = (0.0, 1.0);
+    for _ in 0..cycles.min(4) {
+        geo += dk;
+        dk *= p.player_decay;
+    }
+    let from = me.pos + me.vel * geo;
+    let rel = target - from;
+    // Off the body line, and behind (|angle| > 90°), from the body's unit vector.
+    let off_line = |u: V2| (u.x * rel.y - u.y * rel.x).abs();
+    let ang_to = |body: f64| norm_angle(dir(rel) - body);
+    let unit = |body: f64| {
+        let (s, c) = f64::sin_cos(body);
+        V2::new(c, s)
+    };
     let ratio = turn_ratio((me.pos - target).norm());
-    let far = (from - target).norm() > dist_back;
+    let far = rel.norm() > dist_back;
     let (mut sim, mut turns, mut first) = (*me, 0, None);
-    while (off_line(sim.body) > ratio * ka || (far && ang_to(sim.body).abs() > 0.5 * PI))
-        && turns < 5
-    {
+    let u0 = unit(me.body);
+    let mut u = u0;
+    while (off_line(u) > ratio * ka || (far && rel.dot(&u) < 0.0)) && turns < 5 {
         let turn = Command::Turn {
             moment: angle_for_turn(p, ang_to(sim.body).to_degrees(), sim.vel.norm()),
         };
         first.get_or_insert(turn);
         predict_after(p, turn, &mut sim);
+        u = unit(sim.body);
         turns += 1;
     }
     if turns > 1 && cycles < 4 && !far {
@@ -189,12 +211,18 @@ pub fn move_command(p: &Params, me: &Player, target: V2, cycles: u32, dist_back:
         };
         let mut turned = *me;
         predict_after(p, back, &mut turned);
-        if off_line(turned.body) < 0.9 * ka {
+        if off_line(unit(turned.body)) < 0.9 * ka {
             return back;
         }
     }
-    first.unwrap_or(Command::Dash {
-        power: power_for_dash(p, target - me.pos, me.body, me.vel, cycles),
+    first.unwrap_or_else(|| {
+        // getPowerForDash with the body axis u0.
+        let along = (target - me.pos).dot(&u0);
+        let acc = first_of_series(along, p.player_decay, cycles.max(1)).min(p.player_speed_max)
+            - me.vel.dot(&u0);
+        Command::Dash {
+            power: (acc / (p.dash_power_rate * p.effort)).clamp(p.min_power, p.max_power),
+        }
     })
 }
 

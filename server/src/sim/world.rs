@@ -5,21 +5,26 @@
 //! count down; the cycle counter advances.
 
 use crate::sim::commands::{self, Command};
-use crate::sim::config::{ActionError, ConfigError, ObservationMode, TakerControl, WorldConfig};
+use crate::sim::config::{
+    ActionError, ConfigError, InterceptModel, ObservationMode, Perception, TakerControl,
+    WorldConfig,
+};
 use crate::sim::geom::V2;
 use crate::sim::keepers::{self, KeeperMemory, KeeperView};
 use crate::sim::observe;
 use crate::sim::params::Params;
+use crate::sim::perception::{self, Me, WorldModel};
 use crate::sim::physics::{self, Ball, CollisionScratch, MAX_BODIES, Player};
 use crate::sim::prediction::Predictions;
 use crate::sim::referee::{self, Referee};
 use crate::sim::rng::Streams;
-use crate::sim::skills::InterceptMemory;
+use crate::sim::skills::{self, InterceptMemory};
 use crate::sim::takers::{self, Macro, TakerView};
 use aarl_protocol::{
     ActionMsg, DECISION_PERIOD, EndReason, Header, MAX_KEEPERS, MAX_TAKERS, Observation,
     SERVER_SENDER, TakerAction,
 };
+use rand::RngExt;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -48,6 +53,11 @@ pub struct World {
     /// Each taker's interception memory (the keepers' is in their [`KeeperMemory`]).
     taker_memory: [InterceptMemory; MAX_TAKERS],
     macros: [Macro; MAX_TAKERS],
+    /// Each hand-coded player's world model (keepers, then takers) under
+    /// [`Perception::Framework`].
+    models: [WorldModel; MAX_KEEPERS + MAX_TAKERS],
+    /// The models were wiped by a reset and have not been updated since.
+    wiped: bool,
     referee: Referee,
     streams: Streams,
     cycle: u64,
@@ -105,6 +115,8 @@ impl World {
             memory: [KeeperMemory::default(); MAX_KEEPERS],
             taker_memory: [InterceptMemory::default(); MAX_TAKERS],
             macros: [Macro::TackleBall; MAX_TAKERS],
+            models: [WorldModel::new(0); MAX_KEEPERS + MAX_TAKERS],
+            wiped: true,
             referee: Referee::default(),
             streams: Streams::new(seed),
             cycle: 0,
@@ -115,6 +127,10 @@ impl World {
             commands: [Command::None; MAX_KEEPERS + MAX_TAKERS],
             scratch: CollisionScratchCell::default(),
         };
+        // Each player's see phase: it connected at its own time.
+        for m in world.models.iter_mut() {
+            *m = WorldModel::new(world.streams.perception.random_range(0..3u8));
+        }
         world.reset();
         Ok(world)
     }
@@ -281,6 +297,9 @@ impl World {
     /// the takers' macro actions (`Learning`) or the hand-coded takers (`Keepaway`). Returns
     /// the record of the episode that ended on this cycle; the world is then already reset.
     pub fn step(&mut self) -> Option<EpisodeRecord> {
+        if self.config.perception == Perception::Framework {
+            return self.step_perceived();
+        }
         let n = self.n();
         let nk = n + 1;
         let World {
@@ -297,7 +316,15 @@ impl World {
             cycle,
             ..
         } = self;
-        pred.update(params, config.field, ball, &keepers[..nk], &takers[..n]);
+        let bounded = config.intercept == InterceptModel::Bounded;
+        pred.update_with(
+            params,
+            config.field,
+            ball,
+            &keepers[..nk],
+            &takers[..n],
+            bounded,
+        );
         let kv = KeeperView {
             p: params,
             ball,
@@ -307,6 +334,7 @@ impl World {
             hold_distance: config.hold_distance,
             intercept: config.intercept,
             cycle: *cycle,
+            sure: true,
         };
         for k in 0..nk {
             commands[k] = keepers::decide(&kv, k, &mut memory[k]);
@@ -328,6 +356,129 @@ impl World {
                     takers::learning(&tv, t, macros[t], config.tackle_ball_uses_tackle, memory)
                 }
             };
+        }
+        self.advance()
+    }
+
+    /// [`World::step`] with the hand-coded players deciding on their own world models
+    /// ([`crate::sim::perception`]); learning takers still execute their macro actions on the
+    /// exact state, as they observe it.
+    fn step_perceived(&mut self) -> Option<EpisodeRecord> {
+        let n = self.n();
+        let nk = n + 1;
+        let World {
+            config,
+            params,
+            ball,
+            keepers,
+            takers,
+            memory,
+            taker_memory,
+            macros,
+            models,
+            wiped,
+            pred,
+            commands,
+            cycle,
+            streams,
+            ..
+        } = self;
+        let p = &*params;
+        let (keepers, takers) = (&keepers[..nk], &takers[..n]);
+        let learning = config.taker_control == TakerControl::Learning;
+        let bounded = config.intercept == InterceptModel::Bounded;
+        let who = |i: usize| {
+            if i < nk {
+                Me::Keeper(i)
+            } else {
+                Me::Taker(i - nk)
+            }
+        };
+        let players = nk + if learning { 0 } else { n };
+        for (i, m) in models[..players].iter_mut().enumerate() {
+            if *wiped {
+                // The training message of the reset came after this cycle's see.
+                m.wipe();
+            } else {
+                m.update(
+                    p,
+                    who(i),
+                    ball,
+                    keepers,
+                    takers,
+                    *cycle,
+                    &mut streams.perception,
+                );
+            }
+        }
+        if !*wiped {
+            // One teammate's say message each.
+            for i in 0..players {
+                let (team, first) = if i < nk { (keepers, 0) } else { (takers, nk) };
+                let Some(j) = perception::heard(team, i - first, &mut streams.perception) else {
+                    continue;
+                };
+                let sender = &team[j];
+                let says = perception::says_ball(sender, ball, models[first + j].sees(*cycle));
+                models[i].hear(who(first + j), sender, says.then_some(&*ball), *cycle);
+            }
+        }
+        *wiped = false;
+        if learning {
+            pred.update_with(p, config.field, ball, keepers, takers, bounded);
+            let tv = TakerView {
+                p,
+                ball,
+                keepers,
+                takers,
+                pred,
+                intercept: config.intercept,
+                cycle: *cycle,
+            };
+            for t in 0..n {
+                let memory = &mut taker_memory[t];
+                commands[nk + t] =
+                    takers::learning(&tv, t, macros[t], config.tackle_ball_uses_tackle, memory);
+            }
+        }
+        for i in 0..players {
+            let m = &models[i];
+            let (b, ks, ts) = m.picture(n);
+            let me_pl = if i < nk { ks[i] } else { ts[i - nk] };
+            let cmd = if m.ball.confidence(*cycle) < perception::BALL_CONF {
+                skills::search_ball(p, &me_pl, b.pos)
+            } else {
+                pred.update_with(p, config.field, &b, &ks[..nk], &ts[..n], bounded);
+                if i < nk {
+                    let kv = KeeperView {
+                        p,
+                        ball: &b,
+                        keepers: &ks[..nk],
+                        takers: &ts[..n],
+                        pred,
+                        hold_distance: config.hold_distance,
+                        intercept: config.intercept,
+                        cycle: *cycle,
+                        sure: m.all_players_confident(n, *cycle),
+                    };
+                    keepers::decide(&kv, i, &mut memory[i])
+                } else {
+                    let tv = TakerView {
+                        p,
+                        ball: &b,
+                        keepers: &ks[..nk],
+                        takers: &ts[..n],
+                        pred,
+                        intercept: config.intercept,
+                        cycle: *cycle,
+                    };
+                    takers::keepaway(&tv, i - nk, &mut taker_memory[i - nk])
+                }
+            };
+            if let Command::Kick { power, dir } = cmd {
+                models[i].kicked(p, &me_pl, &b, power, dir);
+            }
+            commands[i] = cmd;
         }
         self.advance()
     }
@@ -452,5 +603,6 @@ impl World {
         self.memory = [KeeperMemory::default(); MAX_KEEPERS];
         self.taker_memory = [InterceptMemory::default(); MAX_TAKERS];
         self.macros = [Macro::TackleBall; MAX_TAKERS];
+        self.wiped = true;
     }
 }
