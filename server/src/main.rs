@@ -50,6 +50,9 @@ struct Cli {
     /// hear messages, the default) or exact (the state, as in earlier runs).
     #[arg(long, default_value = "framework", value_parser = parse_perception)]
     perception: Perception,
+    /// Also write a cycle-by-cycle trace (the format of the reference rcssserver trace) here.
+    #[arg(long)]
+    trace: Option<PathBuf>,
     /// Episode time limit in cycles (none by default).
     #[arg(long)]
     timeout: Option<u64>,
@@ -146,6 +149,7 @@ fn main() -> ExitCode {
         hold_distance: cli.hold_distance,
         intercept: cli.intercept,
         perception: cli.perception,
+        trace: cli.trace,
         episode_timeout: cli.timeout,
     };
     match standalone::run(&opts) {

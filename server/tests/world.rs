@@ -105,13 +105,27 @@ fn standalone_csv(seed: u64, dir: &std::path::Path) -> Vec<u8> {
         field: 40.0,
         noiseless: false,
         profile: Profile::V15Takeaway,
-        hold_distance: 5.0,
-        intercept: aarl_server::sim::config::InterceptModel::Bounded,
-        perception: aarl_server::sim::config::Perception::Exact,
+        hold_distance: 10.0,
+        intercept: aarl_server::sim::config::InterceptModel::Framework,
+        perception: aarl_server::sim::config::Perception::Framework,
+        trace: Some(dir.join("trace.csv")),
         episode_timeout: None,
     };
     let summary = standalone::run(&opts).unwrap();
     assert_eq!(summary.cycles, 9000);
+    // The trace: the reference trace's columns, one row per cycle.
+    let trace = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
+    let header = trace.lines().next().unwrap();
+    assert!(header.starts_with("cycle,ball_x,ball_y,ball_vx,ball_vy,k1_x,k1_y,k1_vx,k1_vy,k1_body,k1_kicks,k1_dashes,k1_turns,k1_tackles,"));
+    assert!(
+        header.ends_with(",t3_x,t3_y,t3_vx,t3_vy,t3_body,t3_kicks,t3_dashes,t3_turns,t3_tackles")
+    );
+    assert_eq!(header.split(',').count(), 5 + 7 * 9);
+    assert_eq!(trace.lines().count(), 1 + 9000);
+    // .kwy beside the csv, with the same episodes.
+    let kwy = aarl_server::run::episodes::read_kwy(&dir.join("episodes.kwy")).unwrap();
+    let csv = aarl_server::run::episodes::read_episodes(&dir.join("episodes.csv")).unwrap();
+    assert_eq!(kwy, csv);
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     for field in [

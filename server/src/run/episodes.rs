@@ -2,8 +2,9 @@
 //! episodes in keepaway's `episodes.kwy` format, so keepaway's tools read our runs), and the
 //! `summary.json` fields that apply to a run of the server on its own.
 
-use crate::sim::world::EpisodeRecord;
+use crate::sim::world::{EpisodeRecord, World};
 use aarl_protocol::EndReason;
+use aarl_protocol::{MAX_KEEPERS, MAX_TAKERS};
 use serde::{Deserialize, Serialize};
 use std::io::{self, Write};
 use std::path::Path;
@@ -93,9 +94,15 @@ pub fn read_episodes(path: &Path) -> Result<Vec<EpisodeRecord>, ReadEpisodesErro
     Ok(out)
 }
 
-/// Where finished episodes go, one flushed record at a time.
+/// Where finished episodes go, one flushed record at a time; a sink may also follow every
+/// cycle (the trace).
 pub trait EpisodeSink {
     fn record(&mut self, r: &EpisodeRecord) -> io::Result<()>;
+
+    /// Called after every cycle with the world as it now is.
+    fn cycle(&mut self, _world: &World) -> io::Result<()> {
+        Ok(())
+    }
 }
 
 impl<W: Write> EpisodeSink for EpisodeWriter<W> {
@@ -115,6 +122,98 @@ impl<A: EpisodeSink, B: EpisodeSink> EpisodeSink for (A, B) {
     fn record(&mut self, r: &EpisodeRecord) -> io::Result<()> {
         self.0.record(r)?;
         self.1.record(r)
+    }
+
+    fn cycle(&mut self, world: &World) -> io::Result<()> {
+        self.0.cycle(world)?;
+        self.1.cycle(world)
+    }
+}
+
+/// An optional sink (a trace that was not asked for).
+impl<S: EpisodeSink> EpisodeSink for Option<S> {
+    fn record(&mut self, r: &EpisodeRecord) -> io::Result<()> {
+        self.as_mut().map_or(Ok(()), |s| s.record(r))
+    }
+
+    fn cycle(&mut self, world: &World) -> io::Result<()> {
+        self.as_mut().map_or(Ok(()), |s| s.cycle(world))
+    }
+}
+
+/// A cycle-by-cycle trace in the format of the reference rcssserver trace
+/// (`shared/reference/rcssserver/ta3_4v3_40x40.trace.csv.gz`): per cycle the ball's `x y vx vy`,
+/// then per player (`k1..`, `t1..`) `x y vx vy body` (degrees) and cumulative counts of the
+/// kick, dash, turn and tackle commands it issued, so `docs/fidelity/trace_metrics.py` reads
+/// our runs as it reads rcssserver's.
+#[derive(Debug)]
+pub struct TraceWriter<W: Write> {
+    out: W,
+    counts: [[u64; 4]; MAX_KEEPERS + MAX_TAKERS],
+}
+
+impl<W: Write> TraceWriter<W> {
+    pub fn new(mut out: W, keepers: usize, takers: usize) -> io::Result<Self> {
+        write!(out, "cycle,ball_x,ball_y,ball_vx,ball_vy")?;
+        let names = (1..=keepers)
+            .map(|k| format!("k{k}"))
+            .chain((1..=takers).map(|t| format!("t{t}")));
+        for p in names {
+            for f in [
+                "x", "y", "vx", "vy", "body", "kicks", "dashes", "turns", "tackles",
+            ] {
+                write!(out, ",{p}_{f}")?;
+            }
+        }
+        writeln!(out)?;
+        Ok(TraceWriter {
+            out,
+            counts: [[0; 4]; MAX_KEEPERS + MAX_TAKERS],
+        })
+    }
+}
+
+impl<W: Write> EpisodeSink for TraceWriter<W> {
+    fn record(&mut self, _r: &EpisodeRecord) -> io::Result<()> {
+        Ok(())
+    }
+
+    fn cycle(&mut self, world: &World) -> io::Result<()> {
+        use crate::sim::commands::Command;
+        let b = world.ball();
+        write!(
+            self.out,
+            "{},{:.4},{:.4},{:.4},{:.4}",
+            world.cycle(),
+            b.pos.x,
+            b.pos.y,
+            b.vel.x,
+            b.vel.y
+        )?;
+        let players = world.keepers().iter().chain(world.takers());
+        for (i, (pl, cmd)) in players.zip(world.last_commands()).enumerate() {
+            let slot = match cmd {
+                Command::Kick { .. } => Some(0),
+                Command::Dash { .. } => Some(1),
+                Command::Turn { .. } => Some(2),
+                Command::Tackle { .. } => Some(3),
+                Command::None => None,
+            };
+            if let Some(s) = slot {
+                self.counts[i][s] += 1;
+            }
+            let [k, d, t, x] = self.counts[i];
+            write!(
+                self.out,
+                ",{:.4},{:.4},{:.4},{:.4},{:.3},{k},{d},{t},{x}",
+                pl.pos.x,
+                pl.pos.y,
+                pl.vel.x,
+                pl.vel.y,
+                pl.body.to_degrees()
+            )?;
+        }
+        writeln!(self.out)
     }
 }
 

@@ -82,6 +82,7 @@ impl ServerRunFile {
             realtime: self.realtime,
             out,
             stop,
+            trace: None,
         }
     }
 }

@@ -3,7 +3,9 @@
 //! `aarl-server` process over iceoryx2 ([`serve`]), by the launcher's in-process transport and
 //! by standalone runs; a new transport is a new [`TakerLink`], nothing else.
 
-use crate::run::episodes::{EpisodeStats, EpisodeWriter, KwyWriter, write_json_atomic};
+use crate::run::episodes::{
+    EpisodeStats, EpisodeWriter, KwyWriter, TraceWriter, write_json_atomic,
+};
 use crate::run::run_file::ServerRunFile;
 use crate::run::session::{self, SessionError, SessionOptions, SessionReport, TakerLink};
 use crate::run::shm_link::ShmLink;
@@ -67,6 +69,8 @@ pub struct ServeSetup<'a> {
     pub out: &'a Path,
     /// Raised by a signal handler: the run stops at the next cycle boundary.
     pub stop: &'a AtomicBool,
+    /// Where to write a cycle-by-cycle trace, if anywhere.
+    pub trace: Option<&'a Path>,
 }
 
 /// What a served run produced besides `episodes.csv`.
@@ -99,7 +103,21 @@ pub fn serve_session(
     let (keepers, takers) = (setup.world.takers + 1, setup.world.takers);
     let kwy = KwyWriter::new(create("episodes.kwy")?, keepers, takers, setup.world.field)
         .map_err(io("episodes.kwy"))?;
-    let mut writer = (csv, kwy);
+    let trace = match setup.trace {
+        Some(path) => {
+            let file = std::fs::File::create(path).map_err(|source| ServeError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?;
+            let trace = TraceWriter::new(BufWriter::new(file), keepers, takers);
+            Some(trace.map_err(|source| ServeError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?)
+        }
+        None => None,
+    };
+    let mut writer = ((csv, kwy), trace);
     let mut episodes = EpisodeStats::new(setup.cycles);
     let opts = SessionOptions {
         cycles: setup.cycles,

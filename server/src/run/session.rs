@@ -142,6 +142,7 @@ pub fn run(
             stats.add(&record);
             episodes.record(&record)?;
         }
+        episodes.cycle(world)?;
         if opts.realtime {
             let due = start + CYCLE * (done as u32 + 1);
             let now = Instant::now();

@@ -23,6 +23,8 @@ pub struct StandaloneOptions {
     pub intercept: InterceptModel,
     pub perception: Perception,
     pub episode_timeout: Option<u64>,
+    /// Write a cycle-by-cycle trace here (the reference trace's format).
+    pub trace: Option<PathBuf>,
 }
 
 impl StandaloneOptions {
@@ -91,6 +93,7 @@ pub fn run(opts: &StandaloneOptions) -> Result<Summary, StandaloneError> {
         realtime: false,
         out: &opts.out,
         stop: &never,
+        trace: opts.trace.as_deref(),
     };
     let served = serve_session(&setup, None)?;
     let (stats, wall) = (served.episodes, served.session.wall_seconds);

@@ -488,6 +488,12 @@ pub fn kick_ball_close_to_body(
 /// `holdBall(ratio)`: keep the ball close, on the side away from the nearest opponent when
 /// one is within 5 m of the ball; when it already lies there and stays kickable, turn
 /// towards `face` instead (the framework turns to the opponent goal, a fixed far point).
+///
+/// "Already lies there" is tested as upstream writes it (tjpalmer/keepaway
+/// `player/BasicPlayer.cc`, `holdBall`): within 0.3 m of `posAgent + VecPosition(dDistThr, ang,
+/// POLAR)`, i.e. `ratio` metres (not the kick target's 0.3 + 0.085 + 0.7·ratio) in the
+/// direction `ang`, which is relative to the body but used there as a global direction. So a
+/// holder mostly keeps tapping the ball in front of its body instead of turning.
 pub fn hold_ball(
     p: &Params,
     me: &Player,
@@ -511,11 +517,7 @@ pub fn hold_ball(
         let side = -norm_angle(opp.body - a).signum();
         ang = norm_angle(a + side * 45f64.to_radians() - me.body);
     }
-    let spot = me.pos
-        + polar(
-            p.player_size + p.ball_size + p.kickable_margin * ratio,
-            me.body + ang,
-        );
+    let spot = me.pos + polar(ratio, ang);
     if (ball.pos - spot).norm() < 0.3 {
         let turn = turn_body_to_point(p, me, face, 1);
         if (me.pos + me.vel - (ball.pos + ball.vel)).norm() < 0.85 * p.kickable_area() {
