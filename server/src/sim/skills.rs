@@ -586,8 +586,14 @@ pub const MARK_DISTANCE: f64 = 4.0;
 
 /// `mark(o, 4.0, MARK_BALL)`: go to the point 4 m from `marked` towards the ball; within
 /// 2 m of it, turn to face 80° off the direction of the marked player instead.
+///
+/// As `BasicPlayer::getMarkingPosition` does (tjpalmer/keepaway `player/BasicPlayer.cc`), the
+/// marked position is first moved 1 m towards the taker's own goal (`pos -= VecPosition(1.0,
+/// 0.0)` in the takers' mirrored frame: +1 m in global x; its condition, x more than 4 m in
+/// front of the goal line of a full pitch, always holds in the region).
 pub fn mark(p: &Params, me: &Player, marked: V2, ball: V2) -> Command {
-    let spot = marked + polar(MARK_DISTANCE, dir(ball - marked));
+    let shifted = marked + V2::new(1.0, 0.0);
+    let spot = shifted + polar(MARK_DISTANCE, dir(ball - shifted));
     if (me.pos - spot).norm() < 2.0 {
         let to_opp = dir(marked - me.pos);
         let to_ball = dir(ball - me.pos);
