@@ -127,11 +127,17 @@ pub fn move_to_pos(
 /// `WorldModel::predictStateAfterCommand` for a dash or a turn, without noise: how the
 /// framework's players imagine a command will move them.
 pub fn predict_after(p: &Params, cmd: Command, me: &mut Player) {
+    let (s, c) = me.body.sin_cos();
+    predict_after_facing(p, cmd, me, V2::new(c, s));
+}
+
+/// [`predict_after`] with the body's unit vector `u` already known.
+fn predict_after_facing(p: &Params, cmd: Command, me: &mut Player, u: V2) {
     match cmd {
         Command::Dash { power } => {
             // polar(|acc|, body or body + 180°) is acc times the body's unit vector.
             let acc = power * p.dash_power_rate * p.effort;
-            me.vel += polar(acc, me.body);
+            me.vel += V2::new(acc * u.x, acc * u.y);
             let speed = me.vel.norm();
             if speed > p.player_speed_max {
                 me.vel *= p.player_speed_max / speed;
@@ -171,6 +177,18 @@ fn turn_ratio(dist: f64) -> f64 {
 /// `dist_back` away with fewer than 4 cycles left, it turns its back to the target instead if
 /// that puts the target within 0.9 kickable distances of the body line.
 pub fn move_command(p: &Params, me: &Player, target: V2, cycles: u32, dist_back: f64) -> Command {
+    move_command_facing(p, me, target, cycles, dist_back).0
+}
+
+/// [`move_command`], also returning the unit vector of `me`'s body (so the interception search
+/// computes it once per simulated cycle).
+fn move_command_facing(
+    p: &Params,
+    me: &Player,
+    target: V2,
+    cycles: u32,
+    dist_back: f64,
+) -> (Command, V2) {
     let ka = p.kickable_area();
     // drift(p, pos, vel, min(cycles, 4)) without powi: this runs in the interception search.
     let (mut geo, mut dk) = (0.0, 1.0);
@@ -212,10 +230,10 @@ pub fn move_command(p: &Params, me: &Player, target: V2, cycles: u32, dist_back:
         let mut turned = *me;
         predict_after(p, back, &mut turned);
         if off_line(unit(turned.body)) < 0.9 * ka {
-            return back;
+            return (back, u0);
         }
     }
-    first.unwrap_or_else(|| {
+    let cmd = first.unwrap_or_else(|| {
         // getPowerForDash with the body axis u0.
         let along = (target - me.pos).dot(&u0);
         let acc = first_of_series(along, p.player_decay, cycles.max(1)).min(p.player_speed_max)
@@ -223,7 +241,8 @@ pub fn move_command(p: &Params, me: &Player, target: V2, cycles: u32, dist_back:
         Command::Dash {
             power: (acc / (p.dash_power_rate * p.effort)).clamp(p.min_power, p.max_power),
         }
-    })
+    });
+    (cmd, u0)
 }
 
 /// The interception skill a player runs, as the world's [`InterceptModel`] says.
@@ -331,8 +350,8 @@ pub fn intercept(
         }
         let mut sim = *me;
         for j in 0..i {
-            let cmd = move_command(p, &sim, ball, i - j, 2.5);
-            predict_after(p, cmd, &mut sim);
+            let (cmd, u) = move_command_facing(p, &sim, ball, i - j, 2.5);
+            predict_after_facing(p, cmd, &mut sim, u);
         }
         let d = (sim.pos - ball).norm();
         if d >= ka {
