@@ -330,13 +330,6 @@ mod tests {
     use crate::sim::geom::v2;
     use rand::SeedableRng;
 
-    fn at(x: f64, y: f64) -> Player {
-        Player {
-            pos: v2(x, y),
-            ..Player::default()
-        }
-    }
-
     #[test]
     fn sights_come_in_two_of_three_cycles_and_confidence_decays() {
         let m = WorldModel::new(2);
@@ -356,8 +349,12 @@ mod tests {
     fn near_objects_are_seen_far_ones_lose_their_details() {
         let p = Params::v15();
         let mut rng = Pcg64Mcg::seed_from_u64(1);
-        let keepers = [at(0.0, 0.0), at(10.0, 0.0), at(45.0, 0.0)];
-        let takers = [at(5.0, 5.0), at(-41.0, 0.0)];
+        let keepers = [
+            Player::at(0.0, 0.0),
+            Player::at(10.0, 0.0),
+            Player::at(45.0, 0.0),
+        ];
+        let takers = [Player::at(5.0, 5.0), Player::at(-41.0, 0.0)];
         let ball = Ball {
             pos: v2(3.0, 0.0),
             vel: v2(1.0, 0.0),
@@ -388,7 +385,11 @@ mod tests {
     #[test]
     fn a_teammate_is_heard_within_fifty_metres() {
         let mut rng = Pcg64Mcg::seed_from_u64(2);
-        let team = [at(0.0, 0.0), at(30.0, 0.0), at(60.0, 0.0)];
+        let team = [
+            Player::at(0.0, 0.0),
+            Player::at(30.0, 0.0),
+            Player::at(60.0, 0.0),
+        ];
         for _ in 0..20 {
             assert_eq!(heard(&team, 0, &mut rng), Some(1));
         }

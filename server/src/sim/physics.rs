@@ -26,6 +26,16 @@ pub struct Player {
     pub freeze: u32,
 }
 
+impl Player {
+    /// A player standing at `(x, y)`, at rest, facing global 0.
+    pub fn at(x: f64, y: f64) -> Player {
+        Player {
+            pos: V2::new(x, y),
+            ..Player::default()
+        }
+    }
+}
+
 /// Largest number of bodies in a game: the ball, 9 keepers and 8 takers.
 pub const MAX_BODIES: usize = 1 + aarl_protocol::MAX_KEEPERS + aarl_protocol::MAX_TAKERS;
 

@@ -114,13 +114,6 @@ mod tests {
     use super::*;
     use rand::SeedableRng;
 
-    fn at(x: f64, y: f64) -> Player {
-        Player {
-            pos: v2(x, y),
-            ..Player::default()
-        }
-    }
-
     #[test]
     fn keeper_possession_resets_the_count_and_nobody_keeps_it() {
         let p = Params::v15();
@@ -130,18 +123,42 @@ mod tests {
             ..Ball::default()
         };
         assert_eq!(
-            r.check(&p, 40.0, &ball, &[at(10.0, 0.0)], &[at(10.0, 5.0)], 1, None),
+            r.check(
+                &p,
+                40.0,
+                &ball,
+                &[Player::at(10.0, 0.0)],
+                &[Player::at(10.0, 5.0)],
+                1,
+                None
+            ),
             None
         );
         assert_eq!(r.take_time, 3, "nobody near: unchanged");
         assert_eq!(
-            r.check(&p, 40.0, &ball, &[at(0.5, 0.0)], &[at(10.0, 5.0)], 2, None),
+            r.check(
+                &p,
+                40.0,
+                &ball,
+                &[Player::at(0.5, 0.0)],
+                &[Player::at(10.0, 5.0)],
+                2,
+                None
+            ),
             None
         );
         assert_eq!(r.take_time, 0);
         r.take_time = 2;
         assert_eq!(
-            r.check(&p, 40.0, &ball, &[at(0.5, 0.0)], &[at(-0.5, 0.0)], 3, None),
+            r.check(
+                &p,
+                40.0,
+                &ball,
+                &[Player::at(0.5, 0.0)],
+                &[Player::at(-0.5, 0.0)],
+                3,
+                None
+            ),
             None
         );
         assert_eq!(r.take_time, 3, "a taker counts even with a keeper as close");

@@ -139,13 +139,6 @@ mod tests {
     use super::*;
     use crate::sim::geom::v2;
 
-    fn at(x: f64, y: f64) -> Player {
-        Player {
-            pos: v2(x, y),
-            ..Player::default()
-        }
-    }
-
     #[test]
     fn the_third_taker_marks_and_the_two_closest_chase() {
         let p = Params::v15().noiseless();
@@ -153,9 +146,18 @@ mod tests {
             pos: v2(0.8, 0.0),
             ..Ball::default()
         };
-        let keepers = [at(0.0, 0.0), at(10.0, 0.0), at(0.0, 10.0), at(-10.0, 0.0)];
+        let keepers = [
+            Player::at(0.0, 0.0),
+            Player::at(10.0, 0.0),
+            Player::at(0.0, 10.0),
+            Player::at(-10.0, 0.0),
+        ];
         // Takers 0 and 1 near the ball, taker 2 far; taker 0 blocks the lane to keeper 1.
-        let takers = [at(5.0, 0.5), at(3.0, -3.0), at(-15.0, -15.0)];
+        let takers = [
+            Player::at(5.0, 0.5),
+            Player::at(3.0, -3.0),
+            Player::at(-15.0, -15.0),
+        ];
         let mut pred = Predictions::default();
         pred.update(&p, 40.0, &ball, &keepers, &takers);
         let v = TakerView {

@@ -296,74 +296,12 @@ impl World {
     /// Advances one cycle with every player following its policy: the hand-coded keepers, and
     /// the takers' macro actions (`Learning`) or the hand-coded takers (`Keepaway`). Returns
     /// the record of the episode that ended on this cycle; the world is then already reset.
-    pub fn step(&mut self) -> Option<EpisodeRecord> {
-        if self.config.perception == Perception::Framework {
-            return self.step_perceived();
-        }
-        let n = self.n();
-        let nk = n + 1;
-        let World {
-            config,
-            params,
-            ball,
-            keepers,
-            takers,
-            memory,
-            taker_memory,
-            macros,
-            pred,
-            commands,
-            cycle,
-            ..
-        } = self;
-        let bounded = config.intercept == InterceptModel::Bounded;
-        pred.update_with(
-            params,
-            config.field,
-            ball,
-            &keepers[..nk],
-            &takers[..n],
-            bounded,
-        );
-        let kv = KeeperView {
-            p: params,
-            ball,
-            keepers: &keepers[..nk],
-            takers: &takers[..n],
-            pred,
-            hold_distance: config.hold_distance,
-            intercept: config.intercept,
-            cycle: *cycle,
-            sure: true,
-        };
-        for k in 0..nk {
-            commands[k] = keepers::decide(&kv, k, &mut memory[k]);
-        }
-        let tv = TakerView {
-            p: params,
-            ball,
-            keepers: &keepers[..nk],
-            takers: &takers[..n],
-            pred,
-            intercept: config.intercept,
-            cycle: *cycle,
-        };
-        for t in 0..n {
-            let memory = &mut taker_memory[t];
-            commands[nk + t] = match config.taker_control {
-                TakerControl::Keepaway => takers::keepaway(&tv, t, memory),
-                TakerControl::Learning => {
-                    takers::learning(&tv, t, macros[t], config.tackle_ball_uses_tackle, memory)
-                }
-            };
-        }
-        self.advance()
-    }
-
-    /// [`World::step`] with the hand-coded players deciding on their own world models
-    /// ([`crate::sim::perception`]); learning takers still execute their macro actions on the
+    ///
+    /// With [`Perception::Exact`] every hand-coded player decides on the true state (one
+    /// shared prediction); with [`Perception::Framework`] each decides on its own world model
+    /// ([`crate::sim::perception`]). Learning takers always execute their macro actions on the
     /// exact state, as they observe it.
-    fn step_perceived(&mut self) -> Option<EpisodeRecord> {
+    pub fn step(&mut self) -> Option<EpisodeRecord> {
         let n = self.n();
         let nk = n + 1;
         let World {
@@ -387,6 +325,27 @@ impl World {
         let (keepers, takers) = (&keepers[..nk], &takers[..n]);
         let learning = config.taker_control == TakerControl::Learning;
         let bounded = config.intercept == InterceptModel::Bounded;
+        let hand_coded = nk + if learning { 0 } else { n };
+        let mut deciders = Deciders {
+            config,
+            p,
+            pred,
+            memory,
+            taker_memory,
+            cycle: *cycle,
+        };
+        if config.perception == Perception::Exact {
+            deciders
+                .pred
+                .update_with(p, config.field, ball, keepers, takers, bounded);
+            for (i, slot) in commands[..hand_coded].iter_mut().enumerate() {
+                *slot = deciders.hand_coded(i, (ball, keepers, takers), true);
+            }
+            if learning {
+                deciders.learning(macros, (ball, keepers, takers), &mut commands[nk..nk + n]);
+            }
+            return self.advance();
+        }
         let who = |i: usize| {
             if i < nk {
                 Me::Keeper(i)
@@ -394,8 +353,7 @@ impl World {
                 Me::Taker(i - nk)
             }
         };
-        let players = nk + if learning { 0 } else { n };
-        for (i, m) in models[..players].iter_mut().enumerate() {
+        for (i, m) in models[..hand_coded].iter_mut().enumerate() {
             if *wiped {
                 // The training message of the reset came after this cycle's see.
                 m.wipe();
@@ -413,7 +371,7 @@ impl World {
         }
         if !*wiped {
             // One teammate's say message each.
-            for i in 0..players {
+            for i in 0..hand_coded {
                 let (team, first) = if i < nk { (keepers, 0) } else { (takers, nk) };
                 let Some(j) = perception::heard(team, i - first, &mut streams.perception) else {
                     continue;
@@ -425,58 +383,26 @@ impl World {
         }
         *wiped = false;
         if learning {
-            pred.update_with(p, config.field, ball, keepers, takers, bounded);
-            let tv = TakerView {
-                p,
-                ball,
-                keepers,
-                takers,
-                pred,
-                intercept: config.intercept,
-                cycle: *cycle,
-            };
-            for t in 0..n {
-                let memory = &mut taker_memory[t];
-                commands[nk + t] =
-                    takers::learning(&tv, t, macros[t], config.tackle_ball_uses_tackle, memory);
-            }
+            deciders
+                .pred
+                .update_with(p, config.field, ball, keepers, takers, bounded);
+            deciders.learning(macros, (ball, keepers, takers), &mut commands[nk..nk + n]);
         }
-        for i in 0..players {
-            let m = &models[i];
+        for (i, m) in models[..hand_coded].iter_mut().enumerate() {
             let (b, ks, ts) = m.picture(n);
             let me_pl = if i < nk { ks[i] } else { ts[i - nk] };
             let cmd = if m.ball.confidence(*cycle) < perception::BALL_CONF {
                 skills::search_ball(p, &me_pl, b.pos)
             } else {
-                pred.update_with(p, config.field, &b, &ks[..nk], &ts[..n], bounded);
-                if i < nk {
-                    let kv = KeeperView {
-                        p,
-                        ball: &b,
-                        keepers: &ks[..nk],
-                        takers: &ts[..n],
-                        pred,
-                        hold_distance: config.hold_distance,
-                        intercept: config.intercept,
-                        cycle: *cycle,
-                        sure: m.all_players_confident(n, *cycle),
-                    };
-                    keepers::decide(&kv, i, &mut memory[i])
-                } else {
-                    let tv = TakerView {
-                        p,
-                        ball: &b,
-                        keepers: &ks[..nk],
-                        takers: &ts[..n],
-                        pred,
-                        intercept: config.intercept,
-                        cycle: *cycle,
-                    };
-                    takers::keepaway(&tv, i - nk, &mut taker_memory[i - nk])
-                }
+                let (ks, ts) = (&ks[..nk], &ts[..n]);
+                deciders
+                    .pred
+                    .update_with(p, config.field, &b, ks, ts, bounded);
+                let sure = m.all_players_confident(n, *cycle);
+                deciders.hand_coded(i, (&b, ks, ts), sure)
             };
             if let Command::Kick { power, dir } = cmd {
-                models[i].kicked(p, &me_pl, &b, power, dir);
+                m.kicked(p, &me_pl, &b, power, dir);
             }
             commands[i] = cmd;
         }
@@ -604,5 +530,83 @@ impl World {
         self.taker_memory = [InterceptMemory::default(); MAX_TAKERS];
         self.macros = [Macro::TackleBall; MAX_TAKERS];
         self.wiped = true;
+    }
+}
+
+/// What the players' decision code needs besides the picture they decide on.
+struct Deciders<'a> {
+    config: &'a WorldConfig,
+    p: &'a Params,
+    /// Updated by the caller for the picture before each decision.
+    pred: &'a mut Predictions,
+    memory: &'a mut [KeeperMemory; MAX_KEEPERS],
+    taker_memory: &'a mut [InterceptMemory; MAX_TAKERS],
+    cycle: u64,
+}
+
+/// The ball, the keepers and the takers as a decision sees them.
+type Picture<'a> = (&'a Ball, &'a [Player], &'a [Player]);
+
+impl Deciders<'_> {
+    /// Hand-coded player `i` (keepers first, then takers) deciding on `(ball, keepers,
+    /// takers)`; `sure` is whether it knows every player well enough (see
+    /// [`KeeperView::sure`]).
+    fn hand_coded(
+        &mut self,
+        i: usize,
+        (ball, keepers, takers): Picture<'_>,
+        sure: bool,
+    ) -> Command {
+        let nk = keepers.len();
+        if i < nk {
+            let kv = KeeperView {
+                p: self.p,
+                ball,
+                keepers,
+                takers,
+                pred: self.pred,
+                hold_distance: self.config.hold_distance,
+                intercept: self.config.intercept,
+                cycle: self.cycle,
+                sure,
+            };
+            keepers::decide(&kv, i, &mut self.memory[i])
+        } else {
+            let tv = taker_view(
+                self.config,
+                self.p,
+                self.pred,
+                self.cycle,
+                (ball, keepers, takers),
+            );
+            takers::keepaway(&tv, i - nk, &mut self.taker_memory[i - nk])
+        }
+    }
+
+    /// The learning takers' macro actions on the (exact) picture, into `out`.
+    fn learning(&mut self, macros: &[Macro], picture: Picture<'_>, out: &mut [Command]) {
+        let tv = taker_view(self.config, self.p, self.pred, self.cycle, picture);
+        let tackle = self.config.tackle_ball_uses_tackle;
+        for (t, slot) in out.iter_mut().enumerate() {
+            *slot = takers::learning(&tv, t, macros[t], tackle, &mut self.taker_memory[t]);
+        }
+    }
+}
+
+fn taker_view<'b>(
+    config: &WorldConfig,
+    p: &'b Params,
+    pred: &'b Predictions,
+    cycle: u64,
+    (ball, keepers, takers): Picture<'b>,
+) -> TakerView<'b> {
+    TakerView {
+        p,
+        ball,
+        keepers,
+        takers,
+        pred,
+        intercept: config.intercept,
+        cycle,
     }
 }
