@@ -30,7 +30,7 @@ pub struct Predictions {
     /// cannot beat the keepers nearer the ball is only known to be slower ([`UNREACHABLE`]).
     pub keeper_cycles: [u32; MAX_KEEPERS],
     pub taker_cycles: [u32; MAX_TAKERS],
-    /// Keeper with the fewest interception cycles (ties: lowest id).
+    /// Keeper with the fewest interception cycles (ties: highest id, as the framework).
     pub fastest_keeper: usize,
     /// Fewest interception cycles of any taker.
     pub fastest_taker_cycles: u32,
@@ -264,7 +264,9 @@ impl Predictions {
             (takers[t].pos - b).norm_squared()
         });
         // Only the fastest keeper's cycles are used: look at keepers nearest first and never
-        // further than the best so far (ties still go to the lowest id).
+        // further than the best so far. Ties go to the highest id: the framework's
+        // `getFastestInSetTo` visits players from the highest number down and keeps the first
+        // strictly faster one (`iterateObjectStart` runs backwards by default).
         let (mut fastest, mut best) = (0, UNREACHABLE);
         for &k in &self.keepers_by_ball[..keepers.len()] {
             let cap = if best == UNREACHABLE {
@@ -274,7 +276,7 @@ impl Predictions {
             };
             let c = interception_cycles_with(p, &table, &keepers[k], &self.ball_pos, cap);
             self.keeper_cycles[k] = c;
-            if (c, k) < (best, fastest) {
+            if c < best || (c == best && c != UNREACHABLE && k > fastest) {
                 (fastest, best) = (k, c);
             }
         }

@@ -49,12 +49,13 @@ fn hold(v: &TakerView<'_>, t: usize) -> Command {
 }
 
 /// `markMostOpenOpponent(withBall)`: the keeper with the fewest takers in the pass cone
-/// from `with_ball` (first in id order on ties; the ball holder itself counts, a quirk of
-/// the framework kept here).
+/// from `with_ball`; on ties the highest id, as the framework visits opponents from the
+/// highest number down (`iterateObjectStart`'s default) and keeps the first strictly better
+/// one. The ball holder itself counts (0 takers in its cone), a quirk kept here.
 pub fn most_open_keeper(v: &TakerView<'_>, with_ball: usize) -> usize {
     let from = v.keepers[with_ball].pos;
     let mut best = (with_ball, usize::MAX);
-    for (k, keeper) in v.keepers.iter().enumerate() {
+    for (k, keeper) in v.keepers.iter().enumerate().rev() {
         let n = v
             .takers
             .iter()
@@ -171,11 +172,12 @@ mod tests {
         };
         let mut memory = skills::InterceptMemory::default();
         assert_eq!(pred.fastest_keeper, 0);
-        // Keeper 0 holds the ball: its own "cone" is empty, and it is first in id order.
-        assert_eq!(most_open_keeper(&v, 0), 0);
+        // Keepers 0 (the holder: its own "cone" is empty), 2 and 3 have no taker in their
+        // lane; the framework visits the highest number first and keeps it.
+        assert_eq!(most_open_keeper(&v, 0), 3);
         assert_eq!(
             keepaway(&v, 2, &mut memory),
-            skills::mark(&p, &takers[2], keepers[0].pos, ball.pos)
+            skills::mark(&p, &takers[2], keepers[3].pos, ball.pos)
         );
         assert_eq!(
             keepaway(&v, 1, &mut memory),
