@@ -95,6 +95,7 @@ for e in eps:
 print("taken-episode mechanism", dict(ec))
 # episode start
 fa = collections.Counter(); fd = []; fk = []; t10 = []; delay = []; nopass = 0; n = 0
+nopass_by = collections.Counter(); holders = collections.Counter()
 for e in eps[1:]:
     s, en = e[0], e[1]
     if en >= len(rows): continue
@@ -113,8 +114,22 @@ for e in eps[1:]:
         if holder(t-1) == h0 and truepass(t, h0): fp = t; break
         if takernear(t) or (holder(t) and holder(t) != h0): break
     if fp: delay.append(fp-tt)
-    else: nopass += 1
+    else: nopass += 1; nopass_by[h0] += 1
+    holders[h0] += 1
 print("first step after reset (role, action):", dict(sorted(fa.items())))
+# who the third taker marks, by the initial holder's number (it depends on the number order
+# the framework breaks ties in); and initial holders that never passed, by number
+if len(T) > 2:
+    mk = collections.defaultdict(collections.Counter)
+    for e in eps[1:]:
+        s = e[0]
+        if e[1] >= len(rows) or e[1] - s < 30: continue
+        h0 = min(K, key=lambda k: d(pos(s, k), ball(s))); t = s + 25
+        far = max(T, key=lambda x: d(pos(t, x), ball(t)))
+        near = min(K, key=lambda k: d(pos(t, k), pos(t, far))); p0 = pos(s, near)
+        mk[h0]['holder' if near == h0 else 'centre' if abs(p0[0]) < 3 and abs(p0[1]) < 3 else 'corner'] += 1
+    print("keeper the third taker marks at cycle 25, by initial holder:", {h: dict(c) for h, c in sorted(mk.items())})
 print(f"first dash cycle q {q(fd)}; initial holder first kick cycle q {q(fk)}")
 print(f"first taker within hold distance of initial holder at cycle q {q(t10)}; then pass after q {q(delay)} cycles; holder never passed in {nopass}/{n}")
+print("  never passed, by initial holder:", {h: f"{nopass_by[h]}/{holders[h]}" for h in sorted(holders)})
 dur = [e[2] for e in eps]; print("duration share in [4,6) s:", round(sum(40 <= x < 60 for x in dur)/len(dur), 3))

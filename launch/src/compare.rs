@@ -3,6 +3,8 @@
 //! two-sample Kolmogorov–Smirnov D and p against the reference, plus a plot of the empirical
 //! CDFs (PNG and SVG). Reads keepaway `.kwy` logs (rcssserver's or ours) and `episodes.csv`
 //! (or a run folder); `A.kwy+B.kwy` pools the logs of one setup, `LABEL=LOG` names a log.
+//! `--goal` also checks each log against the fidelity goal (issue 9, `docs/fidelity.md`) and
+//! exits 1 when one misses it, so a simulator change can be checked by a script.
 
 use crate::experiment::plot::{FAMILY, PALETTE, register_font};
 use crate::experiment::stats::{KolmogorovSmirnov, ks_two_sample};
@@ -25,6 +27,39 @@ pub struct CompareArgs {
     /// Where the CDF plot goes: STEM.png and STEM.svg.
     #[arg(long, default_value = "compare-cdf")]
     pub plot: PathBuf,
+    /// Check each log against the fidelity goal: KS p >= 0.01, mean and median within 10 % of
+    /// the reference's, share ending out within 5 points; exit 1 if one misses it.
+    #[arg(long)]
+    pub goal: bool,
+}
+
+/// The fidelity goal of `docs/fidelity.md`: what a log must meet against the reference.
+pub const GOAL_KS_P: f64 = 0.01;
+pub const GOAL_RELATIVE: f64 = 0.10;
+pub const GOAL_OUT_POINTS: f64 = 5.0;
+
+/// The parts of the goal `s` misses against `reference` (empty when it meets it).
+pub fn goal_misses(reference: &Sample, s: &Sample, ks: Option<KolmogorovSmirnov>) -> Vec<String> {
+    let mut misses = Vec::new();
+    match ks {
+        Some(k) if k.p_value >= GOAL_KS_P => {}
+        Some(k) => misses.push(format!("KS p {:.1e} < {GOAL_KS_P}", k.p_value)),
+        None => misses.push("no KS test".to_string()),
+    }
+    for (what, r, x) in [
+        ("mean", reference.mean(), s.mean()),
+        ("median", reference.quantile(0.5), s.quantile(0.5)),
+    ] {
+        let off = (x - r) / r;
+        if off.abs() > GOAL_RELATIVE {
+            misses.push(format!("{what} {:+.0} %", 100.0 * off));
+        }
+    }
+    let points = 100.0 * (s.out_share() - reference.out_share());
+    if points.abs() > GOAL_OUT_POINTS {
+        misses.push(format!("out {points:+.1} points"));
+    }
+    misses
 }
 
 /// The durations of one log (or of several pooled).
@@ -125,7 +160,26 @@ pub fn main(args: CompareArgs) -> anyhow::Result<ExitCode> {
         }
         writeln!(out, "CDF plot: {} and {}", png.display(), svg.display())
     })();
-    Ok(ExitCode::SUCCESS)
+    if !args.goal {
+        return Ok(ExitCode::SUCCESS);
+    }
+    let mut met = true;
+    for s in &samples[1..] {
+        let ks = ks_two_sample(&reference.seconds, &s.seconds);
+        let misses = goal_misses(reference, s, ks);
+        met &= misses.is_empty();
+        let verdict = if misses.is_empty() {
+            "meets the goal".to_string()
+        } else {
+            format!("misses the goal: {}", misses.join(", "))
+        };
+        let _ = writeln!(out, "goal: {} {verdict}", s.name);
+    }
+    Ok(if met {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
 }
 
 /// The reference in black, the others from the project's palette.
@@ -230,6 +284,35 @@ mod tests {
         assert_eq!(s.quantile(1.0), 4.0);
         assert_eq!(s.mean(), 2.5);
         assert_eq!(s.out_share(), 0.25);
+    }
+
+    #[test]
+    fn the_goal_names_what_it_misses() {
+        let reference = Sample {
+            name: "r".into(),
+            seconds: (1..=200).map(f64::from).collect(),
+            out: 50,
+        };
+        let same = Sample {
+            name: "same".into(),
+            ..reference.clone()
+        };
+        let ks = ks_two_sample(&reference.seconds, &same.seconds);
+        assert!(goal_misses(&reference, &same, ks).is_empty());
+        // Everything 30 % longer, and a fifth more ending out.
+        let longer = Sample {
+            name: "longer".into(),
+            seconds: reference.seconds.iter().map(|x| 1.3 * x).collect(),
+            out: 90,
+        };
+        let ks = ks_two_sample(&reference.seconds, &longer.seconds);
+        let misses = goal_misses(&reference, &longer, ks);
+        assert_eq!(misses.len(), 4, "{misses:?}");
+        assert!(misses[0].starts_with("KS p"), "{misses:?}");
+        assert_eq!(
+            misses[1..],
+            ["mean +30 %", "median +30 %", "out +20.0 points"]
+        );
     }
 
     #[test]

@@ -537,11 +537,9 @@ mod tests {
 
     #[test]
     fn the_reference_logs_read() {
-        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/reference/rcssserver");
-        let Ok(entries) = std::fs::read_dir(&dir) else {
-            return; // shared/ is beside the checkout in CI and for developers
-        };
-        for entry in entries.flatten() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/rcssserver");
+        let mut read = 0;
+        for entry in std::fs::read_dir(&dir).unwrap().flatten() {
             let path = entry.path();
             if path.extension().is_some_and(|e| e == "kwy") {
                 let episodes = read_kwy(&path).unwrap();
@@ -551,8 +549,10 @@ mod tests {
                         .iter()
                         .all(|e| e.end_cycle - e.start_cycle == e.duration_cycles)
                 );
+                read += 1;
             }
         }
+        assert_eq!(read, 6, "the six reference logs in {}", dir.display());
     }
 
     #[test]
