@@ -41,6 +41,10 @@ fn main() -> ExitCode {
             return ExitCode::from(1);
         }
     };
+    if let Err(e) = aarl_protocol::process::follow_launcher() {
+        eprintln!("aarl-taker: {e}");
+        return ExitCode::from(1);
+    }
     match process::run(&cli.config, cli.run_id, me, &stop) {
         Ok(stats) => {
             let path = process::stats_path(&cli.out, me);

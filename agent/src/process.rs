@@ -11,6 +11,7 @@ use aarl_protocol::shm::{
 };
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
@@ -64,7 +65,7 @@ pub fn run(
     config: &Path,
     run_id: u64,
     me: usize,
-    stop: &AtomicBool,
+    stop: &Arc<AtomicBool>,
 ) -> Result<TakerStats, ProcessError> {
     let file = TakerRunFile::load(config)?;
     let arguments = file.argument_set()?;
@@ -72,6 +73,7 @@ pub fn run(
     let domain = Domain::new(run_id)?;
     let wait = WaitStrategy::spin_then_block(file.runtime.spin());
     let mut ports = TakerPorts::<ipc::Service>::open(&domain, me, file.takers, wait)?;
+    ports.abort_on(Arc::clone(stop));
     let timeout = file
         .runtime
         .message_timeout()
@@ -95,9 +97,13 @@ pub fn run(
         if let Some(own) = taker.observe(&obs) {
             ports.publish_arguments(&own)?;
             let deadline = Instant::now() + file.runtime.message_timeout();
-            ports.collect_arguments(obs.header.cycle, deadline, |sender, bits| {
+            match ports.collect_arguments(obs.header.cycle, deadline, |sender, bits| {
                 taker.accept(sender, bits)
-            })?;
+            }) {
+                Ok(()) => {}
+                Err(CollectError::Aborted { .. }) => break,
+                Err(e) => return Err(e.into()),
+            }
         }
         ports.publish_action(&taker.step()?)?;
     }

@@ -25,3 +25,29 @@ pub fn stop_flag() -> std::io::Result<Arc<AtomicBool>> {
     }
     Ok(stop)
 }
+
+/// The environment variable a launcher sets, to its own process id, for the processes it
+/// starts (see [`follow_launcher`]).
+pub const LAUNCHER_ENV: &str = "AARL_LAUNCHER_PID";
+
+/// Ties this process to the launcher that started it (when [`LAUNCHER_ENV`] is set): it gets
+/// SIGTERM when the launcher dies, whatever killed it (Linux's parent-death signal, which
+/// [`stop_flag`] turns into a stop), and an error here if the launcher is already gone. A
+/// process started by hand is left alone. Call it after [`stop_flag`].
+pub fn follow_launcher() -> std::io::Result<()> {
+    let Some(value) = std::env::var_os(LAUNCHER_ENV) else {
+        return Ok(());
+    };
+    let pid: i32 = value
+        .to_str()
+        .and_then(|s| s.parse().ok())
+        .ok_or_else(|| std::io::Error::other(format!("{LAUNCHER_ENV}={value:?} is not a pid")))?;
+    nix::sys::prctl::set_pdeathsig(nix::sys::signal::Signal::SIGTERM)?;
+    // The launcher may have died between starting us and the line above.
+    if nix::unistd::getppid().as_raw() != pid {
+        return Err(std::io::Error::other(format!(
+            "the launcher (pid {pid}) that started this process is gone"
+        )));
+    }
+    Ok(())
+}

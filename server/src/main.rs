@@ -74,6 +74,10 @@ fn serve(config: &std::path::Path, run_id: u64, out: &std::path::Path) -> ExitCo
             return ExitCode::from(1);
         }
     };
+    if let Err(e) = aarl_protocol::process::follow_launcher() {
+        eprintln!("aarl-server: {e}");
+        return ExitCode::from(1);
+    }
     match aarl_server::run::serve::serve(config, run_id, out, &stop) {
         Ok(stats) => {
             let s = stats.session;

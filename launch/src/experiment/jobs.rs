@@ -345,6 +345,11 @@ fn run_one(program: &Path, job: &Job, stop: &AtomicBool, started: impl FnOnce(u3
     };
     let status = Command::new(program)
         .args(&job.args)
+        // The run ends with the experiment, however it dies (`follow_launcher`).
+        .env(
+            aarl_protocol::process::LAUNCHER_ENV,
+            std::process::id().to_string(),
+        )
         .stdin(Stdio::null())
         .stdout(log)
         .stderr(err_log)

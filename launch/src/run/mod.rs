@@ -2,6 +2,7 @@
 //! or in-process.
 
 mod config;
+mod folder;
 mod inprocess;
 mod summary;
 mod supervise;
@@ -13,7 +14,9 @@ pub use supervise::describe;
 use aarl_agent::process::{self as taker_process, TakerStats};
 use aarl_agent::run_file::TakerRunFile;
 use aarl_agent::{Exchange, Strategy, Taker};
-use aarl_protocol::shm::{ExchangeStats, remove_domain_resources};
+use aarl_protocol::shm::{
+    ExchangeStats, claim_domain, remove_domain_resources, sweep_dead_domains,
+};
 use aarl_server::ObservationMode;
 use aarl_server::run::episodes::write_json_atomic;
 use aarl_server::run::run_file::ServerRunFile;
@@ -68,6 +71,9 @@ pub struct RunArgs {
     /// Run folder [default: runs/<strategy>-<N>t-s<seed>-<timestamp>/].
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Start afresh in a folder that holds an earlier run: its files are removed first.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// `--strategy`, listing the contract's names in `--help` and in errors.
@@ -126,8 +132,18 @@ pub fn main(args: RunArgs) -> anyhow::Result<ExitCode> {
         }
     };
     let out = args.out.clone().unwrap_or_else(|| config.default_out());
+    // Held until the run ends: no other run writes here meanwhile.
+    let _folder = match folder::RunFolder::acquire(&out, args.force) {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("aarl run: {e}");
+            return Ok(ExitCode::from(2));
+        }
+    };
     let interrupted =
         aarl_protocol::process::stop_flag().context("installing the signal handler")?;
+    // Started by `aarl experiment`: end with it.
+    aarl_protocol::process::follow_launcher()?;
     let outcome = execute(&config, &out, &interrupted)?;
     match outcome {
         RunEnd::Done(summary) => {
@@ -336,6 +352,22 @@ fn run_shm(
         Some(sibling("aarl-taker")?)
     };
     let run_hex = format!("{run_id:016x}");
+    // What runs killed before they could clean up left behind goes first; then this run's
+    // domain is marked as ours, so the next run can do the same for us.
+    match sweep_dead_domains() {
+        Ok(swept) if !swept.is_empty() => tracing::info!(
+            "removed the shared-memory files of {} dead run(s): {}",
+            swept.len(),
+            swept
+                .iter()
+                .map(|id| format!("{id:016x}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        Ok(_) => {}
+        Err(e) => tracing::warn!("sweeping dead runs' shared-memory files: {e}"),
+    }
+    claim_domain(run_id).context("recording this run as its domain's owner")?;
     let log = |name: &str| {
         let path = out.join("logs").join(format!("{name}.log"));
         std::fs::File::create(&path).with_context(|| path.display().to_string())

@@ -67,6 +67,11 @@ impl Supervisor {
         let err = log.try_clone()?;
         cmd.stdin(Stdio::null()).stdout(log).stderr(err);
         cmd.process_group(self.pgid.map_or(0, |p| p.as_raw()));
+        // The child ends with this process, however it dies (`follow_launcher`).
+        cmd.env(
+            aarl_protocol::process::LAUNCHER_ENV,
+            std::process::id().to_string(),
+        );
         let child = cmd.spawn()?;
         if self.pgid.is_none() {
             self.pgid = Some(Pid::from_raw(child.id() as i32));

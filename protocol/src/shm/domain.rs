@@ -118,7 +118,86 @@ pub fn remove_domain_resources(run_id: u64) -> std::io::Result<usize> {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
         Err(e) => return Err(e),
     }
+    // The owner record, if the launcher wrote one (absent for a run started by hand).
+    let _ = std::fs::remove_file(owner_path(run_id));
     Ok(removed)
+}
+
+/// Where the owner of a run's domain is recorded (beside its root path).
+fn owner_path(run_id: u64) -> PathBuf {
+    Path::new(ROOT_BASE).join(format!("{}.owner", domain_prefix(run_id)))
+}
+
+/// A process's start time in clock ticks since boot (`/proc/PID/stat`, field 22), which tells
+/// a live process from a later one that reuses its pid; `None` when it does not exist.
+fn start_time(pid: u32) -> Option<u64> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // The command name (field 2) is in parentheses and may hold spaces.
+    let after = &stat[stat.rfind(')')? + 1..];
+    after.split_whitespace().nth(19)?.parse().ok()
+}
+
+/// Whether a process of the run (started with `--run-id <hex>`) is still running.
+fn run_has_processes(run_id: u64) -> bool {
+    let hex = format!("{run_id:016x}");
+    let Ok(procs) = std::fs::read_dir("/proc") else {
+        return false;
+    };
+    procs.flatten().any(|p| {
+        std::fs::read(p.path().join("cmdline")).is_ok_and(|cmd| {
+            let mut args = cmd.split(|&b| b == 0);
+            args.any(|a| a == b"--run-id") && cmd.windows(hex.len()).any(|w| w == hex.as_bytes())
+        })
+    })
+}
+
+/// Records this process (the launcher) as the owner of `run_id`'s domain, before any process of
+/// the run creates a file in it: once the owner is gone, [`sweep_dead_domains`] may remove
+/// whatever the run left behind.
+pub fn claim_domain(run_id: u64) -> std::io::Result<()> {
+    let pid = std::process::id();
+    let started = start_time(pid).ok_or_else(|| std::io::Error::other("no /proc/self/stat"))?;
+    std::fs::create_dir_all(ROOT_BASE)?;
+    std::fs::write(owner_path(run_id), format!("{pid} {started}\n"))
+}
+
+/// Removes the domains of runs whose owner (see [`claim_domain`]) is no longer running: what a
+/// launcher killed by SIGKILL or the OOM killer could not remove itself. Returns the run ids
+/// swept. Domains without an owner record (a server started by hand) are left alone.
+pub fn sweep_dead_domains() -> std::io::Result<Vec<u64>> {
+    let mut swept = Vec::new();
+    let entries = match std::fs::read_dir(ROOT_BASE) {
+        Ok(entries) => entries,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(swept),
+        Err(e) => return Err(e),
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(hex) = name
+            .to_str()
+            .and_then(|n| n.strip_prefix("aarl"))
+            .and_then(|n| n.strip_suffix("_.owner"))
+        else {
+            continue;
+        };
+        let Ok(run_id) = u64::from_str_radix(hex, 16) else {
+            continue;
+        };
+        let Ok(text) = std::fs::read_to_string(entry.path()) else {
+            continue;
+        };
+        let mut fields = text.split_whitespace().map(str::parse::<u64>);
+        let (Some(Ok(pid)), Some(Ok(started))) = (fields.next(), fields.next()) else {
+            continue;
+        };
+        let alive = u32::try_from(pid).ok().and_then(start_time) == Some(started);
+        // The owner's children end within moments of it (`follow_launcher`); wait for them.
+        if !alive && !run_has_processes(run_id) {
+            remove_domain_resources(run_id)?;
+            swept.push(run_id);
+        }
+    }
+    Ok(swept)
 }
 
 /// Files of a domain still present (shared memory and root path), for tests and the

@@ -90,6 +90,9 @@ pub enum CollectError {
         missing: TakerSet,
         waited: Duration,
     },
+    /// The abort flag (see `ServerPorts::abort_on`) was raised while waiting.
+    #[error("stopped while waiting for {what} of cycle {cycle}")]
+    Aborted { what: &'static str, cycle: u64 },
     /// Every expected message came, but some were invalid and were rejected.
     #[error("{what} of cycle {cycle} from taker(s) {rejected} were rejected as invalid")]
     Rejected {

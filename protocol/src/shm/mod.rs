@@ -19,7 +19,9 @@ mod wait;
 #[cfg(test)]
 mod tests;
 
-pub use domain::{Domain, ROOT_BASE, domain_leftovers, remove_domain_resources};
+pub use domain::{
+    Domain, ROOT_BASE, claim_domain, domain_leftovers, remove_domain_resources, sweep_dead_domains,
+};
 pub use error::{CollectError, HandshakeError, IpcError, OpenError, ReceiveError, SendError};
 pub use pending::PENDING_PER_SENDER;
 pub use server::ServerPorts;

@@ -14,6 +14,8 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::PortFactory;
 use iceoryx2::service::Service;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 /// The field server's end of a run: one observation publisher per taker, the action and hello
@@ -38,6 +40,8 @@ pub struct ServerPorts<S: Service> {
     wake: Listener<S>,
     wake_takers: Vec<Notifier<S>>,
     services: Services<S>,
+    /// Raised (by a signal handler) to end a wait early.
+    abort: Option<Arc<AtomicBool>>,
     _node: Node<S>,
 }
 
@@ -156,6 +160,7 @@ impl<S: ShmService> ServerPorts<S> {
                 server_wake: server_wake_service,
                 _control_up: control_up_service,
             },
+            abort: None,
             _node: node,
         };
         // A taker that opened before the server sees no hello subscriber yet and waits; this
@@ -268,6 +273,11 @@ impl<S: ShmService> ServerPorts<S> {
         let mut got = TakerSet::EMPTY;
         let mut rejected = TakerSet::EMPTY;
         let wait = self.wait;
+        let aborted = || {
+            self.abort
+                .as_ref()
+                .is_some_and(|a| a.load(Ordering::Relaxed))
+        };
         let ready = wait.wait_until(&self.wake, deadline, || {
             drain_actions(
                 &self.actions,
@@ -276,8 +286,14 @@ impl<S: ShmService> ServerPorts<S> {
                 out,
                 &mut self.stats,
             )?;
-            Ok(got.union(rejected) == all)
+            Ok(got.union(rejected) == all || aborted())
         })?;
+        if got != all && aborted() {
+            return Err(CollectError::Aborted {
+                what: "actions",
+                cycle,
+            });
+        }
         self.stats.actions_received += got.len() as u64;
         if got == all {
             if let Some((c, t)) = self.decision
@@ -301,6 +317,13 @@ impl<S: ShmService> ServerPorts<S> {
             missing: all.minus(got),
             waited: start.elapsed(),
         })
+    }
+
+    /// Ends every wait for the takers early once `flag` is raised (the process's stop flag),
+    /// with [`CollectError::Aborted`]: a stopped server must not sit out a lock-step timeout
+    /// for takers that are gone.
+    pub fn abort_on(&mut self, flag: Arc<AtomicBool>) {
+        self.abort = Some(flag);
     }
 
     /// Tells every taker the run is over (they get [`super::Received::Stop`] once they have

@@ -16,6 +16,8 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::PortFactory;
 use iceoryx2::service::Service;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// What [`TakerPorts::receive_observation`] delivered.
@@ -55,6 +57,8 @@ pub struct TakerPorts<S: Service> {
     wake_server: Notifier<S>,
     wake_teammates: Vec<Notifier<S>>,
     _services: Vec<Events<S>>,
+    /// Raised (by a signal handler) to end a wait early.
+    abort: Option<Arc<AtomicBool>>,
     _node: Node<S>,
 }
 
@@ -167,6 +171,7 @@ impl<S: ShmService> TakerPorts<S> {
             wake_server,
             wake_teammates,
             _services: events,
+            abort: None,
             _node: node,
         };
         ports
@@ -349,7 +354,12 @@ impl<S: ShmService> TakerPorts<S> {
         }
         let wait = self.wait;
         let run_id = self.run_id;
+        let abort = self.abort.clone();
+        let aborted = || abort.as_ref().is_some_and(|a| a.load(Ordering::Relaxed));
         let ready = wait.wait_until(&self.wake, deadline, || {
+            if aborted() {
+                return Ok(true);
+            }
             for j in need.minus(done.settled()).iter() {
                 let Some(sub) = &self.arguments_in[j] else {
                     continue;
@@ -365,6 +375,12 @@ impl<S: ShmService> TakerPorts<S> {
             }
             Ok(done.settled() == need)
         })?;
+        if done.got != need && aborted() {
+            return Err(CollectError::Aborted {
+                what: "arguments",
+                cycle,
+            });
+        }
         if done.got == need {
             let t0 = match self.arguments_sent {
                 Some((c, t)) if c == cycle => t,
@@ -390,6 +406,12 @@ impl<S: ShmService> TakerPorts<S> {
             missing,
             waited: start.elapsed(),
         })
+    }
+
+    /// Ends every wait for the teammates early once `flag` is raised (the process's stop
+    /// flag), with [`CollectError::Aborted`].
+    pub fn abort_on(&mut self, flag: Arc<AtomicBool>) {
+        self.abort = Some(flag);
     }
 
     /// Publishes this taker's action as given (the caller stamps the header) and wakes the

@@ -17,6 +17,7 @@ use aarl_protocol::shm::{
 use serde::{Deserialize, Serialize};
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 /// What the server reports to the launcher at the end of a run.
@@ -135,7 +136,7 @@ pub fn serve(
     config: &Path,
     run_id: u64,
     out: &Path,
-    stop: &AtomicBool,
+    stop: &Arc<AtomicBool>,
 ) -> Result<ServerStats, ServeError> {
     let file = ServerRunFile::load(config)?;
     let world = file.world_config(run_id);
@@ -147,6 +148,7 @@ pub fn serve(
         let domain = Domain::new(run_id)?;
         let wait = WaitStrategy::spin_then_block(file.runtime.spin());
         let mut ports = ServerPorts::<ipc::Service>::create(&domain, world.takers, wait)?;
+        ports.abort_on(Arc::clone(stop));
         tracing::info!(takers = world.takers, "waiting for the takers");
         ports.wait_for_takers(file.runtime.handshake_timeout())?;
         tracing::info!("all takers connected; running {} cycles", setup.cycles);

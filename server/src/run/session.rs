@@ -106,9 +106,15 @@ pub fn run(
             }
             actions[..n].fill(None);
             let deadline = opts.realtime.then(|| start + CYCLE * (done as u32 + 1));
-            if let Some(link) = link.as_deref_mut() {
-                link.decide(&observations[..n], &mut actions[..n], deadline)
-                    .map_err(|source| SessionError::Link { cycle, source })?;
+            if let Some(link) = link.as_deref_mut()
+                && let Err(source) = link.decide(&observations[..n], &mut actions[..n], deadline)
+            {
+                // A stop during the wait ends the run as a stop at a cycle boundary would.
+                if opts.stop.load(Ordering::Relaxed) {
+                    report.interrupted = true;
+                    break;
+                }
+                return Err(SessionError::Link { cycle, source });
             }
             report.decisions += 1;
             let mut digest = None;
