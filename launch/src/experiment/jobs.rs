@@ -76,11 +76,13 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> JobsError + '_ {
     }
 }
 
-/// The plan's runs split into those already finished in `out` and jobs for the others. The
+/// The plan's runs split into those already finished in `out` and jobs for the others, and a
+/// notice for each run that looked finished but whose files disagree (it is run again). The
 /// folder of an unfinished run (interrupted, failed) is emptied so the run starts clean.
-pub fn prepare(out: &Path, plan: &Plan) -> Result<(Vec<RunSpec>, Vec<Job>), JobsError> {
+pub fn prepare(out: &Path, plan: &Plan) -> Result<Prepared, JobsError> {
     let mut done = Vec::new();
     let mut jobs = Vec::new();
+    let mut notices = Vec::new();
     for spec in plan.runs() {
         let series = &plan.series[spec.series];
         let dir = out.join(&spec.dir);
@@ -89,7 +91,15 @@ pub fn prepare(out: &Path, plan: &Plan) -> Result<(Vec<RunSpec>, Vec<Job>), Jobs
             message: e.to_string(),
         })?;
         let config_path = dir.join(CONFIG_IN);
-        if let Some(summary) = results::finished_summary(&dir) {
+        let summary = match results::finished_summary(&dir) {
+            results::Found::Finished(summary) => Some(summary),
+            results::Found::Unfinished => None,
+            results::Found::Untrusted(why) => {
+                notices.push(format!("{}: {why}; running it again", spec.dir.display()));
+                None
+            }
+        };
+        if let Some(summary) = summary {
             let old_config = std::fs::read_to_string(&config_path).unwrap_or_default();
             let mut what = Vec::new();
             if summary.strategy != series.strategy {
@@ -155,8 +165,11 @@ pub fn prepare(out: &Path, plan: &Plan) -> Result<(Vec<RunSpec>, Vec<Job>), Jobs
             cycles: aarl_protocol::cycles_for_hours(series.hours),
         });
     }
-    Ok((done, jobs))
+    Ok((done, jobs, notices))
 }
+
+/// What [`prepare`] found: finished runs, jobs to run, notices for the user.
+pub type Prepared = (Vec<RunSpec>, Vec<Job>, Vec<String>);
 
 /// Runs `program job.args` for every job, `parallel` at a time, and returns each job's outcome
 /// in job order. Once `stop` is set (Ctrl-C) or a run rejects its input, no further job starts.
@@ -424,7 +437,7 @@ mod tests {
         let p = plan(
             "takers = 2\nstrategies = [\"aarl\", \"sarsa\"]\nruns = 2\nhours = 0.5\ntransport = \"in-process\"\n[run]\nlearner = { alpha = 0.1 }",
         );
-        let (done, jobs) = prepare(out.path(), &p).unwrap();
+        let (done, jobs, _) = prepare(out.path(), &p).unwrap();
         assert!(done.is_empty());
         assert_eq!(jobs.len(), 4);
         let args: Vec<String> = jobs[1]
@@ -474,7 +487,7 @@ mod tests {
             "episode,start_cycle,end_cycle,duration_cycles,end_reason\n",
         )
         .unwrap();
-        let (done, jobs) = prepare(out.path(), &p).unwrap();
+        let (done, jobs, _) = prepare(out.path(), &p).unwrap();
         assert_eq!(
             done.iter()
                 .map(|s| s.dir.display().to_string())
@@ -525,12 +538,13 @@ mod tests {
         let p = plan(&format!(
             "strategies = [\"sarsa\"]\nruns = {runs}\nhours = 0.01"
         ));
-        let (_, jobs) = prepare(out, &p).unwrap();
+        let (_, jobs, _) = prepare(out, &p).unwrap();
         let script = r#"
 dir="${13}"
+crc() { gzip -c "$1" | tail -c 8 | head -c 4 | od -An -tx4 | tr -d ' \n'; }
 if [ "$9" = 2 ]; then echo "deadline passed" >&2; exit 1; fi
 printf 'episode,start_cycle,end_cycle,duration_cycles,end_reason\n1,0,60,60,taken\n' > "$dir/episodes.csv"
-printf '{"takers":2,"strategy":"sarsa","seed":%s,"simulated_hours":0.01,"cycles":360,"episodes":1,"wall_seconds":0.25}' "$9" > "$dir/summary.json"
+printf '{"takers":2,"strategy":"sarsa","seed":%s,"simulated_hours":0.01,"cycles":360,"episodes":1,"wall_seconds":0.25,"episodes_csv":{"episodes":1,"last_end_cycle":60,"crc32":"%s"}}' "$9" "$(crc "$dir/episodes.csv")" > "$dir/summary.json"
 "#;
         jobs.into_iter()
             .map(|mut j| {

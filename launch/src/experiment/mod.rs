@@ -109,7 +109,12 @@ fn run_experiment(
     std::fs::write(&plan_path, serde_json::to_string_pretty(plan)? + "\n")
         .map_err(|e| anyhow::anyhow!("{}: {e}", plan_path.display()))?;
     let (done, todo) = match jobs::prepare(out, plan) {
-        Ok(split) => split,
+        Ok((done, todo, notices)) => {
+            for n in notices {
+                eprintln!("aarl: {n}");
+            }
+            (done, todo)
+        }
         Err(err @ (jobs::JobsError::Conflict { .. } | jobs::JobsError::Config { .. })) => {
             eprintln!("aarl: {err}");
             return Ok(ExitCode::from(2));
@@ -154,7 +159,7 @@ fn run_experiment(
     let mut per_series: Vec<Vec<results::RunData>> = vec![Vec::new(); plan.series.len()];
     for spec in plan.runs() {
         let dir = out.join(&spec.dir);
-        if results::finished_summary(&dir).is_some() {
+        if matches!(results::finished_summary(&dir), results::Found::Finished(_)) {
             per_series[spec.series].push(results::load_run(&dir)?);
         }
     }
@@ -276,12 +281,14 @@ mod tests {
             &script,
             r#"#!/bin/sh
 dir="${13}"; strategy="$5"; seed="$9"
+# CRC-32 of a file, from gzip's trailer (the checksum summary.json records).
+crc() { gzip -c "$1" | tail -c 8 | head -c 4 | od -An -tx4 | tr -d ' \n'; }
 case "$strategy" in aarl) base=90; slope=5;; sarsa) base=110; slope=4;; *) base=60; slope=0;; esac
 awk -v base="$base" -v slope="$slope" -v seed="$seed" 'BEGIN {
   print "episode,start_cycle,end_cycle,duration_cycles,end_reason"
   for (i = 1; i <= 100; i++) { d = base - int(slope * i / 10) + seed; e = i * 360; printf "%d,%d,%d,%d,taken\n", i, e - d, e, d }
 }' > "$dir/episodes.csv"
-printf '{"takers":2,"strategy":"%s","seed":%s,"simulated_hours":1,"cycles":36000,"episodes":100,"wall_seconds":0.5}' "$strategy" "$seed" > "$dir/summary.json"
+printf '{"takers":2,"strategy":"%s","seed":%s,"simulated_hours":1,"cycles":36000,"episodes":100,"wall_seconds":0.5,"episodes_csv":{"episodes":100,"last_end_cycle":36000,"crc32":"%s"}}' "$strategy" "$seed" "$(crc "$dir/episodes.csv")" > "$dir/summary.json"
 "#,
         )
         .unwrap();
@@ -340,5 +347,26 @@ printf '{"takers":2,"strategy":"%s","seed":%s,"simulated_hours":1,"cycles":36000
             "{report}"
         );
         assert!(report.contains("- `sarsa-2t-s2`: exit code 1"), "{report}");
+        // Another run's episodes.csv cut to 10 rows: its summary no longer vouches for it, so
+        // it runs again (and fails here) instead of counting with n = 10.
+        let episodes = out.join("aarl-2t-s1/episodes.csv");
+        let text = std::fs::read_to_string(&episodes).unwrap();
+        let cut: String = text.lines().take(11).map(|l| format!("{l}\n")).collect();
+        std::fs::write(&episodes, cut).unwrap();
+        let code = run_experiment(
+            &plan,
+            &out,
+            Path::new("/bin/false"),
+            2,
+            &AtomicBool::new(false),
+        )
+        .unwrap();
+        assert_eq!(code, ExitCode::from(1));
+        let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+        assert!(
+            report.contains("Runs finished: 7 of 9 (2 failed, listed below)"),
+            "{report}"
+        );
+        assert!(report.contains("- `aarl-2t-s1`: exit code 1"), "{report}");
     }
 }

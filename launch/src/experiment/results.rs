@@ -35,10 +35,39 @@ pub enum DataError {
     Episodes(#[from] episodes::ReadEpisodesError),
 }
 
-/// The summary of a complete run, or `None` when the folder holds none (or an unreadable one,
-/// which only an interrupted writer could leave).
-pub fn finished_summary(dir: &Path) -> Option<RunSummary> {
-    read_summary(&dir.join(SUMMARY)).ok()
+/// What a run folder holds.
+#[derive(Debug, Clone)]
+pub enum Found {
+    /// No summary (or an unreadable one, which only an interrupted writer could leave): the
+    /// run did not finish.
+    Unfinished,
+    /// A summary whose `episodes.csv` is the file it recorded.
+    Finished(Box<RunSummary>),
+    /// A summary, but `episodes.csv` is not what it recorded (cut, changed, missing), or the
+    /// summary records nothing to check it by (an older version wrote it).
+    Untrusted(String),
+}
+
+/// The run in `dir`, trusted only when its files agree with each other.
+pub fn finished_summary(dir: &Path) -> Found {
+    let Ok(summary) = read_summary(&dir.join(SUMMARY)) else {
+        return Found::Unfinished;
+    };
+    let Some(check) = &summary.episodes_csv else {
+        return Found::Untrusted(
+            "its summary.json records no check of episodes.csv (an older aarl wrote it)".into(),
+        );
+    };
+    if check.episodes != summary.episodes {
+        return Found::Untrusted(format!(
+            "its summary.json counts {} episodes, its check of episodes.csv {}",
+            summary.episodes, check.episodes
+        ));
+    }
+    match check.mismatch(&dir.join(EPISODES)) {
+        Some(why) => Found::Untrusted(why),
+        None => Found::Finished(Box::new(summary)),
+    }
 }
 
 pub fn read_summary(path: &Path) -> Result<RunSummary, DataError> {
@@ -104,11 +133,14 @@ pub mod fixtures {
         for (i, (end, dur)) in episodes.iter().enumerate() {
             csv.push_str(&format!("{},{},{end},{dur},taken\n", i + 1, end - dur));
         }
-        std::fs::write(dir.join(super::EPISODES), csv).unwrap();
+        let path = dir.join(super::EPISODES);
+        std::fs::write(&path, csv).unwrap();
+        let check = crate::run::EpisodesCheck::of(&path).unwrap();
         let summary = serde_json::json!({
             "takers": takers, "strategy": strategy, "transport": "in-process", "seed": seed,
             "simulated_hours": cycles as f64 / 36000.0, "cycles": cycles, "episodes": episodes.len(),
             "wall_seconds": 1.5, "mean_episode_seconds": 0.0, "final_mean_episode_seconds": 0.0,
+            "episodes_csv": check,
         });
         std::fs::write(dir.join(super::SUMMARY), summary.to_string()).unwrap();
     }
@@ -138,7 +170,23 @@ mod tests {
             ]
         );
         assert_eq!(last_end_cycle(&dir.path().join(EPISODES)), Some(120));
-        assert!(finished_summary(dir.path()).is_some());
+        assert!(matches!(finished_summary(dir.path()), Found::Finished(_)));
+        // Cut to its first episode, the run is no longer trusted, and the message says why.
+        let path = dir.path().join(EPISODES);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let cut: String = text.lines().take(2).map(|l| format!("{l}\n")).collect();
+        std::fs::write(&path, cut).unwrap();
+        match finished_summary(dir.path()) {
+            Found::Untrusted(why) => assert!(
+                why.starts_with("episodes.csv holds 1 episodes ending at cycle 50")
+                    && why.contains("recorded 2 ending at cycle 120"),
+                "{why}"
+            ),
+            other => panic!("{other:?}"),
+        }
+        // A summary with nothing to check by (an older version's) is not trusted either.
+        std::fs::write(dir.path().join(SUMMARY), "{\"takers\": 2}").unwrap();
+        assert!(matches!(finished_summary(dir.path()), Found::Untrusted(_)));
     }
 
     #[test]
@@ -173,8 +221,8 @@ mod tests {
     #[test]
     fn an_unfinished_run_has_no_summary() {
         let dir = tempfile::tempdir().unwrap();
-        assert!(finished_summary(dir.path()).is_none());
+        assert!(matches!(finished_summary(dir.path()), Found::Unfinished));
         std::fs::write(dir.path().join(SUMMARY), "{\"takers\": 2").unwrap();
-        assert!(finished_summary(dir.path()).is_none());
+        assert!(matches!(finished_summary(dir.path()), Found::Unfinished));
     }
 }

@@ -8,7 +8,7 @@ mod summary;
 mod supervise;
 
 pub use config::{RunConfig, Transport};
-pub use summary::RunSummary;
+pub use summary::{EpisodesCheck, RunSummary};
 pub use supervise::describe;
 
 use aarl_agent::process::{self as taker_process, TakerStats};
@@ -219,7 +219,9 @@ pub fn execute(
     if session.interrupted {
         return Ok(RunEnd::Interrupted);
     }
-    let episodes = summary::episode_stats(&out.join("episodes.csv"), config.cycles())?;
+    let episodes_path = out.join("episodes.csv");
+    let episodes = summary::episode_stats(&episodes_path, config.cycles())?;
+    let check = EpisodesCheck::of(&episodes_path)?;
     let summary = summarize(&SummaryInputs {
         config,
         session: &session,
@@ -227,6 +229,7 @@ pub fn execute(
         wall_seconds: started.elapsed().as_secs_f64(),
         exchange: &exchange,
         takers: &takers,
+        episodes_csv: Some(&check),
     });
     let path = out.join("summary.json");
     write_json_atomic(&path, &summary).with_context(|| path.display().to_string())?;

@@ -6,6 +6,7 @@ use aarl_agent::process::TakerStats;
 use aarl_protocol::shm::{ExchangeStats, MessageSummary};
 use aarl_server::run::episodes::{EndCounts, EpisodeStats, read_episodes};
 use aarl_server::run::session::SessionReport;
+use anyhow::Context;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -38,6 +39,51 @@ pub struct RunSummary {
     pub rejected_messages: u64,
     pub end_reasons: EndCounts,
     pub messages: MessageSummary,
+    /// What `episodes.csv` held when the run finished, so that a resume or an experiment can
+    /// tell a complete run from one whose file was cut or changed since (`None` in summaries
+    /// of older versions, which cannot be checked).
+    pub episodes_csv: Option<EpisodesCheck>,
+}
+
+/// The record of a finished `episodes.csv` in `summary.json`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct EpisodesCheck {
+    pub episodes: u64,
+    pub last_end_cycle: u64,
+    /// CRC-32 (ISO-HDLC, as zlib and gzip compute it) of the file's bytes, 8 hex digits.
+    pub crc32: String,
+}
+
+impl EpisodesCheck {
+    /// The record of the file at `path` as it is now.
+    pub fn of(path: &Path) -> anyhow::Result<EpisodesCheck> {
+        let bytes = std::fs::read(path).with_context(|| path.display().to_string())?;
+        let rows = read_episodes(path)?;
+        Ok(EpisodesCheck {
+            episodes: rows.len() as u64,
+            last_end_cycle: rows.last().map_or(0, |r| r.end_cycle),
+            crc32: format!("{:08x}", crc32fast::hash(&bytes)),
+        })
+    }
+
+    /// Why the run folder's `episodes.csv` is not the one this record describes (`None`
+    /// when it is).
+    pub fn mismatch(&self, path: &Path) -> Option<String> {
+        match EpisodesCheck::of(path) {
+            Err(e) => Some(format!("{e:#}")),
+            Ok(now) if now == *self => None,
+            Ok(now) => Some(format!(
+                "episodes.csv holds {} episodes ending at cycle {} (crc32 {}), its summary.json \
+                 recorded {} ending at cycle {} (crc32 {})",
+                now.episodes,
+                now.last_end_cycle,
+                now.crc32,
+                self.episodes,
+                self.last_end_cycle,
+                self.crc32
+            )),
+        }
+    }
 }
 
 /// Reads `episodes.csv` back (the server wrote it) into episode statistics.
@@ -59,6 +105,7 @@ pub struct SummaryInputs<'a> {
     /// Transport counters merged over the server and every taker (empty in-process).
     pub exchange: &'a ExchangeStats,
     pub takers: &'a [TakerStats],
+    pub episodes_csv: Option<&'a EpisodesCheck>,
 }
 
 pub fn summarize(inputs: &SummaryInputs<'_>) -> RunSummary {
@@ -102,5 +149,6 @@ pub fn summarize(inputs: &SummaryInputs<'_>) -> RunSummary {
         rejected_messages: inputs.exchange.rejected.total(),
         end_reasons: inputs.episodes.ends(),
         messages: MessageSummary::new(inputs.exchange, s.decisions, c.takers),
+        episodes_csv: inputs.episodes_csv.cloned(),
     }
 }
