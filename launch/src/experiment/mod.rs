@@ -321,25 +321,21 @@ printf '{"takers":2,"strategy":"%s","seed":%s,"simulated_hours":1,"cycles":36000
         );
 
         // Rerunning skips everything: a program that always fails is never called.
-        let code = run_experiment(
-            &plan,
-            &out,
-            Path::new("/bin/false"),
-            2,
-            &AtomicBool::new(false),
-        )
-        .unwrap();
+        let rerun_failing = || {
+            run_experiment(
+                &plan,
+                &out,
+                Path::new("/bin/false"),
+                2,
+                &AtomicBool::new(false),
+            )
+            .unwrap()
+        };
+        let code = rerun_failing();
         assert_eq!(code, ExitCode::SUCCESS);
         // One run lost its summary: only that one runs again, and it fails.
         std::fs::remove_file(out.join("sarsa-2t-s2/summary.json")).unwrap();
-        let code = run_experiment(
-            &plan,
-            &out,
-            Path::new("/bin/false"),
-            2,
-            &AtomicBool::new(false),
-        )
-        .unwrap();
+        let code = rerun_failing();
         assert_eq!(code, ExitCode::from(1));
         let report = std::fs::read_to_string(out.join("report.md")).unwrap();
         assert!(
@@ -353,14 +349,7 @@ printf '{"takers":2,"strategy":"%s","seed":%s,"simulated_hours":1,"cycles":36000
         let text = std::fs::read_to_string(&episodes).unwrap();
         let cut: String = text.lines().take(11).map(|l| format!("{l}\n")).collect();
         std::fs::write(&episodes, cut).unwrap();
-        let code = run_experiment(
-            &plan,
-            &out,
-            Path::new("/bin/false"),
-            2,
-            &AtomicBool::new(false),
-        )
-        .unwrap();
+        let code = rerun_failing();
         assert_eq!(code, ExitCode::from(1));
         let report = std::fs::read_to_string(out.join("report.md")).unwrap();
         assert!(
