@@ -74,23 +74,35 @@ pub fn run(
     let wait = WaitStrategy::spin_then_block(file.runtime.spin());
     let mut ports = TakerPorts::<ipc::Service>::open(&domain, me, file.takers, wait)?;
     ports.abort_on(Arc::clone(stop));
-    let timeout = file
+    // The first observation comes once every taker has connected; then one comes every
+    // decision, and a server silent for longer than the message timeout has stalled.
+    let mut timeout = file
         .runtime
         .message_timeout()
         .max(file.runtime.handshake_timeout());
     let mut obs = Observation::default();
     loop {
         // Wait in slices so a stop signal is noticed even while the server is silent.
-        let give_up = Instant::now() + timeout;
+        let started = Instant::now();
+        let give_up = started + timeout;
         let received = loop {
             let slice = (Instant::now() + STOP_CHECK).min(give_up);
             match ports.receive_observation(slice, &mut obs) {
                 Ok(r) => break r,
-                Err(ReceiveError::Timeout { .. })
-                    if Instant::now() < give_up && !stop.load(Ordering::Relaxed) => {}
+                Err(ReceiveError::Timeout { .. }) if stop.load(Ordering::Relaxed) => {
+                    break Received::Stop;
+                }
+                Err(ReceiveError::Timeout { .. }) if Instant::now() < give_up => {}
+                Err(ReceiveError::Timeout { .. }) => {
+                    return Err(ReceiveError::Timeout {
+                        waited: started.elapsed(),
+                    }
+                    .into());
+                }
                 Err(e) => return Err(e.into()),
             }
         };
+        timeout = file.runtime.message_timeout();
         if received == Received::Stop || stop.load(Ordering::Relaxed) {
             break;
         }

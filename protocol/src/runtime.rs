@@ -10,7 +10,9 @@ pub struct RuntimeConfig {
     /// Each wait first polls (yielding the core) for up to this many microseconds, then
     /// blocks on its listener; 0 always blocks. Chosen by measurement (README).
     pub spin_us: u64,
-    /// Longest a lock-step process waits for a peer's message before the run fails.
+    /// Longest a lock-step process waits for a peer's message before it gives the peer up
+    /// as stalled and the run fails (a decision takes microseconds; 1 s finds a stopped or hung
+    /// peer quickly yet leaves a loaded machine room).
     pub message_timeout_ms: u64,
     /// Longest the server waits for all takers to connect.
     pub handshake_timeout_ms: u64,
@@ -20,7 +22,7 @@ impl Default for RuntimeConfig {
     fn default() -> Self {
         RuntimeConfig {
             spin_us: 50,
-            message_timeout_ms: 10_000,
+            message_timeout_ms: 1_000,
             handshake_timeout_ms: 30_000,
         }
     }

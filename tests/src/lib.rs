@@ -131,3 +131,13 @@ pub fn domain_files(run_hex: &str) -> Vec<PathBuf> {
     let run_id = u64::from_str_radix(run_hex, 16).expect("hex run id");
     aarl_protocol::shm::domain_leftovers(run_id)
 }
+
+/// Everything an exited child wrote to its piped stderr.
+pub fn stderr_of(child: &mut Child) -> String {
+    use std::io::Read;
+    let mut text = String::new();
+    if let Some(mut err) = child.stderr.take() {
+        let _ = err.read_to_string(&mut text);
+    }
+    text
+}

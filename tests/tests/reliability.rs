@@ -219,3 +219,62 @@ fn a_run_folder_is_held_by_one_run_and_a_used_one_needs_force() {
         "rows of the old run survived: last end cycle {last_end}"
     );
 }
+
+#[test]
+fn a_stopped_peer_is_found_within_seconds_and_named() {
+    let dir = tempfile::tempdir().unwrap();
+    for (trial, victim) in ["aarl-taker", "aarl-server"].into_iter().enumerate() {
+        let out = dir.path().join(format!("run-{trial}"));
+        let seed = (trial + 11).to_string();
+        let args = [
+            "run", "--takers", "2", "--hours", "500", "--seed", &seed, "--out",
+        ];
+        let mut launcher = aarl()
+            .args(args)
+            .arg(&out)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let needle = out.to_str().unwrap();
+        let until = Instant::now() + Duration::from_secs(60);
+        let pid = loop {
+            let procs = processes_with(needle);
+            let rows =
+                std::fs::read_to_string(out.join("episodes.csv")).map_or(0, |t| t.lines().count());
+            let found = procs.iter().find(|(_, c)| {
+                c.contains(victim) && (victim == "aarl-server" || c.contains("--taker 2 "))
+            });
+            if let Some((pid, _)) = found
+                && rows > 1
+            {
+                break *pid;
+            }
+            if Instant::now() > until {
+                let _ = launcher.kill();
+                let _ = launcher.wait();
+                panic!("the run did not start");
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        let stopped = Instant::now();
+        kill(Pid::from_raw(pid as i32), Signal::SIGSTOP).unwrap();
+        let status = wait_bounded(&mut launcher, Duration::from_secs(20));
+        let took = stopped.elapsed();
+        let stderr = aarl_tests::stderr_of(&mut launcher);
+        eprintln!("{victim} stopped: the run ended after {took:?}");
+        assert_eq!(status.code(), Some(1), "{stderr}");
+        let name = if victim == "aarl-server" {
+            "server"
+        } else {
+            "taker-2"
+        };
+        assert!(
+            stderr.contains(&format!("{name} stalled")),
+            "the message names the stopped process: {stderr}"
+        );
+        // Detected after the 1 s lock-step timeout, then the stop ladder (under a second).
+        assert!(took < Duration::from_secs(4), "took {took:?}");
+        gone_within(needle, Duration::from_secs(2));
+    }
+}

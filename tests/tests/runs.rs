@@ -190,14 +190,7 @@ fn killing_a_taker_ends_the_run_cleanly() {
         took < Duration::from_secs(2),
         "the launcher took {took:?} to end the run"
     );
-    let mut stderr = String::new();
-    use std::io::Read;
-    launcher
-        .stderr
-        .take()
-        .unwrap()
-        .read_to_string(&mut stderr)
-        .unwrap();
+    let stderr = aarl_tests::stderr_of(&mut launcher);
     assert!(
         stderr.contains("taker-2"),
         "the message names the dead taker: {stderr}"

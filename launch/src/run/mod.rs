@@ -338,6 +338,14 @@ fn new_run_id() -> u64 {
     )
 }
 
+/// The last non-empty line of a process's log (what it said when it gave up), shortened.
+fn last_line(path: &Path) -> Option<String> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let line = text.lines().rev().find(|l| !l.trim().is_empty())?.trim();
+    let short: String = line.chars().take(300).collect();
+    Some(short)
+}
+
 /// Grace for the cooperative stop before SIGTERM and SIGKILL.
 const STOP_GRACE: Duration = Duration::from_millis(500);
 
@@ -412,11 +420,21 @@ fn run_shm(
     match outcome {
         Outcome::Completed => {}
         Outcome::Interrupted => return Ok(Ended::Interrupted),
-        Outcome::Died { name, status } => {
-            return Ok(Ended::Failed(format!(
-                "{name} died ({status}); see {}",
-                out.join("logs").join(format!("{name}.log")).display()
-            )));
+        Outcome::Died {
+            name,
+            status,
+            stalled,
+        } => {
+            let log = |n: &str| out.join("logs").join(format!("{n}.log"));
+            let why = last_line(&log(&name)).map_or_else(String::new, |l| format!(": {l}"));
+            return Ok(Ended::Failed(match stalled {
+                Some(stalled) => format!(
+                    "{stalled} stalled (it is stopped, e.g. by SIGSTOP); {name} gave up waiting \
+                     for it ({status}{why}); see {}",
+                    log(&stalled).display()
+                ),
+                None => format!("{name} died ({status}{why}); see {}", log(&name).display()),
+            }));
         }
     }
     let read = |path: PathBuf| -> anyhow::Result<Vec<u8>> {

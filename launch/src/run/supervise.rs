@@ -29,8 +29,14 @@ pub enum Outcome {
     Completed,
     /// Ctrl-C or SIGTERM reached the launcher.
     Interrupted,
-    /// A process exited before the run was over, or with a failure status.
-    Died { name: String, status: String },
+    /// A process exited before the run was over, or with a failure status. `stalled` names
+    /// a process found stopped (SIGSTOP, a debugger) at that moment: the dead one most likely
+    /// gave up waiting for it.
+    Died {
+        name: String,
+        status: String,
+        stalled: Option<String>,
+    },
 }
 
 /// The children of one run, in one process group.
@@ -113,6 +119,7 @@ impl Supervisor {
                     return Outcome::Died {
                         name: c.name.clone(),
                         status: describe(status),
+                        stalled: self.stopped_child(),
                     };
                 }
             }
@@ -130,12 +137,14 @@ impl Supervisor {
                             return Outcome::Died {
                                 name: c.name.clone(),
                                 status: describe(s),
+                                stalled: self.stopped_child(),
                             };
                         }
                         None => {
                             return Outcome::Died {
                                 name: c.name.clone(),
                                 status: "still running after the server finished".into(),
+                                stalled: self.stopped_child(),
                             };
                         }
                     }
@@ -144,6 +153,27 @@ impl Supervisor {
             }
             std::thread::sleep(POLL);
         }
+    }
+
+    /// The first child that is still running but stopped (state `T` or `t` in
+    /// `/proc/PID/stat`).
+    fn stopped_child(&self) -> Option<String> {
+        self.children
+            .iter()
+            .filter(|c| c.status.is_none())
+            .find(|c| {
+                std::fs::read_to_string(format!("/proc/{}/stat", c.child.id()))
+                    .ok()
+                    .and_then(|stat| {
+                        let after = &stat[stat.rfind(')')? + 1..];
+                        after
+                            .split_whitespace()
+                            .next()
+                            .map(|s| s == "T" || s == "t")
+                    })
+                    .unwrap_or(false)
+            })
+            .map(|c| c.name.clone())
     }
 
     /// The stop ladder: SIGTERM to `primary` (the server treats it as a cooperative stop and
@@ -246,7 +276,8 @@ mod tests {
             out,
             Outcome::Died {
                 name: "taker-1".into(),
-                status: "exit code 3".into()
+                status: "exit code 3".into(),
+                stalled: None,
             }
         );
         let t = Instant::now();

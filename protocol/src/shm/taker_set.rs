@@ -72,7 +72,8 @@ impl fmt::Display for TakerSet {
             if k > 0 {
                 f.write_str(", ")?;
             }
-            write!(f, "{t}")?;
+            // Taker numbers as a user reads them: 1-based.
+            write!(f, "{}", t + 1)?;
         }
         Ok(())
     }
@@ -86,7 +87,7 @@ mod tests {
     fn set_operations_and_display() {
         let s = TakerSet::teammates(4, 1);
         assert_eq!(s.iter().collect::<Vec<_>>(), vec![0, 2, 3]);
-        assert_eq!(s.to_string(), "0, 2, 3");
+        assert_eq!(s.to_string(), "1, 3, 4", "taker numbers, 1-based");
         assert_eq!(s.len(), 3);
         assert!(!s.contains(1));
         assert!(s.without(0).without(2).without(3).is_empty());

@@ -159,7 +159,7 @@ fn action_deadline_names_the_missing_taker() {
         }
         e => panic!("unexpected {e}"),
     }
-    assert!(err.to_string().contains("taker(s) 1"), "{err}");
+    assert!(err.to_string().contains("taker(s) 2"), "1-based: {err}");
     assert_eq!(out[0].header.sender, 0);
     assert_eq!(out[2].header.sender, 2);
     assert_eq!(server.stats().missed_deadlines, 1);
@@ -356,7 +356,7 @@ fn argument_deadline_names_the_missing_teammates() {
     takers[2].publish_arguments(&arguments(run, 2, 0)).unwrap();
     let mut out = [[0u64; crate::ARGUMENT_WORDS]; MAX_TAKERS];
     let err = collect(&mut takers[0], 0, soon(SHORT), &mut out, |_, _| true).unwrap_err();
-    assert!(err.to_string().contains("taker(s) 1, 3"), "{err}");
+    assert!(err.to_string().contains("taker(s) 2, 4"), "1-based: {err}");
 }
 
 #[test]
