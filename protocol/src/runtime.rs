@@ -28,7 +28,50 @@ impl Default for RuntimeConfig {
     }
 }
 
+/// A `[runtime]` value out of range.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("[runtime] {key} = {value}: expected {expected}")]
+pub struct RuntimeRangeError {
+    pub key: &'static str,
+    pub value: u64,
+    pub expected: &'static str,
+}
+
 impl RuntimeConfig {
+    /// Every key within its range: a wait of 0 ms would fail every exchange, one of hours would
+    /// hide a hang.
+    pub fn validate(&self) -> Result<(), RuntimeRangeError> {
+        let check = |key, value: u64, range: std::ops::RangeInclusive<u64>, expected| {
+            if range.contains(&value) {
+                Ok(())
+            } else {
+                Err(RuntimeRangeError {
+                    key,
+                    value,
+                    expected,
+                })
+            }
+        };
+        check(
+            "spin_us",
+            self.spin_us,
+            0..=1_000_000,
+            "0 to 1000000 microseconds",
+        )?;
+        check(
+            "message_timeout_ms",
+            self.message_timeout_ms,
+            1..=3_600_000,
+            "1 to 3600000 milliseconds",
+        )?;
+        check(
+            "handshake_timeout_ms",
+            self.handshake_timeout_ms,
+            1..=3_600_000,
+            "1 to 3600000 milliseconds",
+        )
+    }
+
     pub fn spin(&self) -> Duration {
         Duration::from_micros(self.spin_us)
     }

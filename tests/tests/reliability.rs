@@ -278,3 +278,66 @@ fn a_stopped_peer_is_found_within_seconds_and_named() {
         gone_within(needle, Duration::from_secs(2));
     }
 }
+
+#[test]
+fn out_of_range_input_exits_2_naming_what_is_wrong() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        (
+            "field = 1e308\n",
+            "field = 1e308 m: the region must be 10 to 105 m",
+        ),
+        (
+            "[learner]\nalpha = 1e300\n",
+            "alpha = 1e300: expected 0 < alpha <= 1",
+        ),
+        (
+            "[runtime]\nmessage_timeout_ms = 0\n",
+            "[runtime] message_timeout_ms = 0: expected 1 to 3600000 milliseconds",
+        ),
+        (
+            "hours = 1e300\n",
+            "hours = 1e300: must be more than 0 and at most 1000000",
+        ),
+    ];
+    for (i, (toml, message)) in cases.into_iter().enumerate() {
+        let config = dir.path().join(format!("c{i}.toml"));
+        std::fs::write(&config, toml).unwrap();
+        let out = dir.path().join(format!("run{i}"));
+        let ran = run_aarl(
+            &[
+                "run",
+                "--config",
+                config.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            Duration::from_secs(30),
+        );
+        let stderr = String::from_utf8_lossy(&ran.stderr);
+        assert_eq!(ran.status.code(), Some(2), "{toml}: {stderr}");
+        assert!(stderr.contains(message), "{toml}: {stderr}");
+        assert!(!out.exists(), "no run folder for a refused config");
+    }
+    // An argument count beyond what the solvers can hold, and a scene 500 m out.
+    let af = dir.path().join("big.af");
+    std::fs::write(&af, "p af 4294967295\n").unwrap();
+    let ran = run_aarl(
+        &["grounded", "-p", "SE-GR", "-f", af.to_str().unwrap()],
+        Duration::from_secs(30),
+    );
+    assert_eq!(ran.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&ran.stderr).contains("more than this tool handles"));
+    let scene = dir.path().join("scene.json");
+    std::fs::write(
+        &scene,
+        r#"{"keepers": [[0,0],[500,0],[3,3]], "takers": [[1,1],[2,2]], "ball": [0,1]}"#,
+    )
+    .unwrap();
+    let ran = run_aarl(
+        &["explain", scene.to_str().unwrap()],
+        Duration::from_secs(30),
+    );
+    assert_eq!(ran.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&ran.stderr).contains("keeper 2 is at 500.0, 0.0"));
+}

@@ -259,6 +259,12 @@ impl Values {
     }
 }
 
+/// The most arguments a numbered framework may declare: the solvers keep a few words per
+/// argument, so a header beyond this (a typo, a fuzzed file) is refused with a clear error
+/// rather than an allocation the machine cannot make. Four times the largest ICCMA 2023
+/// instances.
+pub const MAX_ARGUMENTS: u32 = 1 << 24;
+
 /// ICCMA 2023 (`vaf = false`) or the contract's `.vaf`.
 fn parse_numbered(bytes: &[u8], vaf: bool) -> Result<Framework, ParseError> {
     let kind: &[u8] = if vaf { b"vaf" } else { b"af" };
@@ -280,12 +286,23 @@ fn parse_numbered(bytes: &[u8], vaf: bool) -> Result<Framework, ParseError> {
             let t: Vec<&[u8]> = tokens(l).collect();
             match t.as_slice() {
                 [b"p", k, count] if *k == kind => match number(count) {
+                    Some(c) if c > MAX_ARGUMENTS => {
+                        return err(
+                            line,
+                            format!(
+                                "header: {c} arguments is more than this tool handles (at most \
+                                 {MAX_ARGUMENTS})"
+                            ),
+                        );
+                    }
                     Some(c) => {
                         n = Some(c);
                         if c > 0 {
-                            // Typical files have several attacks per argument.
-                            from.reserve(c as usize * 4);
-                            to.reserve(c as usize * 4);
+                            // Typical files have several attacks per argument; an attack line
+                            // takes at least 4 bytes, which bounds what a small file can need.
+                            let guess = (c as usize * 4).min(bytes.len() / 4 + 1);
+                            from.reserve(guess);
+                            to.reserve(guess);
                         }
                         of_arg = vec![None; if vaf { c as usize } else { 0 }];
                         value_lines = vec![0; of_arg.len()];

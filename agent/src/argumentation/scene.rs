@@ -22,12 +22,20 @@ pub enum SceneError {
     Takers { got: usize },
     #[error("{keepers} keepers for {takers} takers; N-Takeaway has N+1 keepers")]
     Keepers { keepers: usize, takers: usize },
-    #[error("{what} has a non-finite coordinate")]
-    NotFinite { what: String },
+    #[error(
+        "{what} is at {x:?}, {y:?}: coordinates are metres from the region's centre, within \
+         {MAX_COORDINATE} m of it"
+    )]
+    OutOfRange { what: String, x: f64, y: f64 },
 }
 
+/// How far from the region's centre a scene may place anything: half the largest region
+/// (105 m) and a little more for a ball that has just left it.
+pub const MAX_COORDINATE: f64 = 60.0;
+
 impl Scene {
-    /// Builds a scene, checking the N+1 against N shape and that every coordinate is finite.
+    /// Builds a scene, checking the N+1 against N shape and that every coordinate is finite and
+    /// within [`MAX_COORDINATE`] of the centre.
     pub fn new(ball: Point, keepers: &[Point], takers: &[Point]) -> Result<Scene, SceneError> {
         let n = takers.len();
         if n == 0 || n > MAX_TAKERS {
@@ -39,21 +47,20 @@ impl Scene {
                 takers: n,
             });
         }
-        let finite = |p: &Point| p.iter().all(|c| c.is_finite());
-        if !finite(&ball) {
-            return Err(SceneError::NotFinite {
-                what: "ball".into(),
-            });
+        let inside = |p: &Point| p.iter().all(|c| c.abs() <= MAX_COORDINATE);
+        let out = |what: String, p: &Point| SceneError::OutOfRange {
+            what,
+            x: p[0],
+            y: p[1],
+        };
+        if !inside(&ball) {
+            return Err(out("ball".into(), &ball));
         }
-        if let Some(k) = keepers.iter().position(|p| !finite(p)) {
-            return Err(SceneError::NotFinite {
-                what: format!("keeper {}", k + 1),
-            });
+        if let Some(k) = keepers.iter().position(|p| !inside(p)) {
+            return Err(out(format!("keeper {}", k + 1), &keepers[k]));
         }
-        if let Some(t) = takers.iter().position(|p| !finite(p)) {
-            return Err(SceneError::NotFinite {
-                what: format!("taker {}", t + 1),
-            });
+        if let Some(t) = takers.iter().position(|p| !inside(p)) {
+            return Err(out(format!("taker {}", t + 1), &takers[t]));
         }
         let mut scene = Scene {
             takers: n,

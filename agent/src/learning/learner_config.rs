@@ -67,16 +67,22 @@ impl LearnerConfig {
     /// updates meaningless (γ = 0 divides by zero in look-back advice, a width of 0 makes
     /// every value its own tile at infinity).
     pub fn validate(&self) -> Result<(), ConfigError> {
-        fn bad(key: &'static str, value: impl ToString, expected: &'static str) -> ConfigError {
+        const MAX_REWARD: f64 = 1e6;
+        // Debug rather than Display: 1e300 reads as 1e300, not as 301 digits.
+        fn bad(
+            key: &'static str,
+            value: impl std::fmt::Debug,
+            expected: &'static str,
+        ) -> ConfigError {
             ConfigError {
                 key,
-                value: value.to_string(),
+                value: format!("{value:?}"),
                 expected,
             }
         }
         let unit = |x: f64| x.is_finite() && (0.0..=1.0).contains(&x);
-        if !(self.alpha.is_finite() && self.alpha > 0.0) {
-            return Err(bad("alpha", self.alpha, "expected a finite number > 0"));
+        if !(self.alpha > 0.0 && self.alpha <= 1.0) {
+            return Err(bad("alpha", self.alpha, "expected 0 < alpha <= 1"));
         }
         if !(unit(self.gamma) && self.gamma > 0.0) {
             return Err(bad("gamma", self.gamma, "expected 0 < gamma <= 1"));
@@ -90,29 +96,26 @@ impl LearnerConfig {
         if self.tilings == 0 || self.tilings > 1024 {
             return Err(bad("tilings", self.tilings, "expected 1 to 1024"));
         }
-        if !(self.distance_width.is_finite() && self.distance_width > 0.0) {
+        if !(self.distance_width > 0.0 && self.distance_width <= 1000.0) {
             return Err(bad(
                 "distance_width",
                 self.distance_width,
-                "expected metres > 0",
+                "expected metres, more than 0 and at most 1000",
             ));
         }
-        if !(self.angle_width.is_finite() && self.angle_width > 0.0) {
-            return Err(bad("angle_width", self.angle_width, "expected degrees > 0"));
-        }
-        if !self.step_reward.is_finite() {
+        if !(self.angle_width > 0.0 && self.angle_width <= 360.0) {
             return Err(bad(
-                "step_reward",
-                self.step_reward,
-                "expected a finite number",
+                "angle_width",
+                self.angle_width,
+                "expected degrees, more than 0 and at most 360",
             ));
         }
-        if !self.end_reward.is_finite() {
-            return Err(bad(
-                "end_reward",
-                self.end_reward,
-                "expected a finite number",
-            ));
+        // Returns sum over thousands of steps into f64 weights: keep them far from overflow.
+        if !(-MAX_REWARD..=MAX_REWARD).contains(&self.step_reward) {
+            return Err(bad("step_reward", self.step_reward, "expected -1e6 to 1e6"));
+        }
+        if !(-MAX_REWARD..=MAX_REWARD).contains(&self.end_reward) {
+            return Err(bad("end_reward", self.end_reward, "expected -1e6 to 1e6"));
         }
         if !(1..=28).contains(&self.table_bits) {
             return Err(bad("table_bits", self.table_bits, "expected 1 to 28"));

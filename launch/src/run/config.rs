@@ -81,6 +81,10 @@ impl Default for RunConfig {
     }
 }
 
+/// Longest run: a million simulated hours (3.6e10 cycles) is far beyond any experiment and
+/// well inside the cycle counters.
+pub const MAX_HOURS: f64 = 1e6;
+
 impl RunConfig {
     /// Reads a user's config file; unknown keys are errors (a typo must not silently run the
     /// defaults). Relative `args` paths are taken relative to the file.
@@ -115,13 +119,17 @@ impl RunConfig {
         self.world.run_id = 0;
         self.world.validate().context("config")?;
         self.learner.validate().context("config")?;
-        if !(self.hours.is_finite() && self.hours > 0.0) {
-            anyhow::bail!("config: hours = {}: must be a positive number", self.hours);
+        self.runtime.validate().context("config")?;
+        if !(self.hours > 0.0 && self.hours <= MAX_HOURS) {
+            anyhow::bail!(
+                "config: hours = {:?}: must be more than 0 and at most {MAX_HOURS}",
+                self.hours
+            );
         }
         if let Some(c) = self.c
-            && !(c.is_finite() && c > 0.0)
+            && !(c > 0.0 && c <= 1e6)
         {
-            anyhow::bail!("config: c = {c}: Eq. 1 needs a finite c > 0");
+            anyhow::bail!("config: c = {c:?}: Eq. 1 needs 0 < c <= 1e6");
         }
         if let Some(args) = &self.args {
             let absolute = std::path::absolute(args)

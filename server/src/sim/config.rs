@@ -118,9 +118,9 @@ impl Default for WorldConfig {
 pub enum ConfigError {
     #[error("takers = {0}: N-Takeaway supports 1 to {MAX_TAKERS} takers")]
     Takers(usize),
-    #[error("field = {0} m: the region must be a finite size of at least {MIN_FIELD} m")]
+    #[error("field = {0:?} m: the region must be {MIN_FIELD} to {MAX_FIELD} m")]
     Field(f64),
-    #[error("hold_distance = {0} m: must be finite and not negative")]
+    #[error("hold_distance = {0:?} m: must be 0 to {MAX_FIELD} m")]
     HoldDistance(f64),
     #[error("episode_timeout = 0: a time limit must be at least one cycle")]
     Timeout,
@@ -128,16 +128,18 @@ pub enum ConfigError {
 
 /// Smallest region: the reset puts the ball 4 m from a corner and keepers up to 3 m in.
 pub const MIN_FIELD: f64 = 10.0;
+/// Largest region: the length of rcssserver's pitch, which the keepaway region must fit in.
+pub const MAX_FIELD: f64 = 105.0;
 
 impl WorldConfig {
     pub fn validate(&self) -> Result<(), ConfigError> {
         if self.takers == 0 || self.takers > MAX_TAKERS {
             return Err(ConfigError::Takers(self.takers));
         }
-        if !self.field.is_finite() || self.field < MIN_FIELD {
+        if !(MIN_FIELD..=MAX_FIELD).contains(&self.field) {
             return Err(ConfigError::Field(self.field));
         }
-        if !self.hold_distance.is_finite() || self.hold_distance < 0.0 {
+        if !(0.0..=MAX_FIELD).contains(&self.hold_distance) {
             return Err(ConfigError::HoldDistance(self.hold_distance));
         }
         if self.episode_timeout == Some(0) {
