@@ -425,13 +425,18 @@ proptest! {
     #[test]
     fn bodies_stay_finite_within_speed_limits_and_apart(
         seed in any::<u64>(),
-        spots in proptest::collection::vec((-5.0..5.0f64, -5.0..5.0f64), 8),
+        // One body per cell of a 4 × 2 grid over the 10 × 10 m box, so that no two start on
+        // top of each other (coincident bodies have no direction to be pushed apart in, in
+        // rcssserver too); where they run to from there is up to the commands.
+        spots in proptest::collection::vec((0.3..2.2f64, 0.5..4.5f64), 8),
         steps in proptest::collection::vec(proptest::collection::vec(command(), 7), 1..40),
     ) {
         let config = WorldConfig { takers: 3, ..WorldConfig::default() };
         let mut world = World::new(&config, seed).unwrap();
         let p = *world.params();
-        let at = |i: usize| v2(spots[i].0, spots[i].1);
+        let at = |i: usize| {
+            v2(-5.0 + 2.5 * (i % 4) as f64 + spots[i].0, -5.0 + 5.0 * (i / 4) as f64 + spots[i].1)
+        };
         world.set_positions(at(0), &[at(1), at(2), at(3), at(4)], &[at(5), at(6), at(7)]);
         for cmds in &steps {
             let reset = world.step_with(cmds).is_some();
