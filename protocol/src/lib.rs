@@ -8,6 +8,8 @@
 //! bounded lock-step exchange on top of them, generic over the iceoryx2 service type.
 
 mod action;
+#[cfg(feature = "fuzz")]
+pub mod fuzz;
 mod message;
 mod observation;
 #[cfg(feature = "process")]

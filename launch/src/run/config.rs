@@ -90,19 +90,24 @@ impl RunConfig {
     /// defaults). Relative `args` paths are taken relative to the file.
     pub fn from_file(path: &Path) -> anyhow::Result<RunConfig> {
         let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
-        let mut config: RunConfig = toml::from_str(&text).map_err(|e| {
-            let line = e.span().map(|s| text[..s.start].matches('\n').count() + 1);
-            match line {
-                Some(line) => anyhow::anyhow!("{}:{line}: {}", path.display(), e.message()),
-                None => anyhow::anyhow!("{}: {}", path.display(), e.message()),
-            }
-        })?;
+        let mut config = RunConfig::from_toml_str(&text, &path.display().to_string())?;
         if let Some(args) = &config.args
             && args.is_relative()
         {
             config.args = Some(path.parent().unwrap_or(Path::new(".")).join(args));
         }
         Ok(config)
+    }
+
+    /// The config in `text`; `origin` names it in errors, with the line.
+    pub fn from_toml_str(text: &str, origin: &str) -> anyhow::Result<RunConfig> {
+        toml::from_str(text).map_err(|e| {
+            let line = e.span().map(|s| text[..s.start].matches('\n').count() + 1);
+            match line {
+                Some(line) => anyhow::anyhow!("{origin}:{line}: {}", e.message()),
+                None => anyhow::anyhow!("{origin}: {}", e.message()),
+            }
+        })
     }
 
     /// Copies the top-level keys into the tables that repeat them, so `config.toml` reads
@@ -186,6 +191,27 @@ fn timestamp() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn mutated_configs_give_a_config_or_an_error_never_a_panic() {
+        // 100,000 seeded mutations of a complete config (issue 10's fuzzing).
+        let valid = RunConfig::default().to_toml().unwrap();
+        let mut m = aarl_protocol::fuzz::Mutator::new(8);
+        let mut accepted = 0;
+        for _ in 0..100_000 {
+            let bytes = m.mutate(valid.as_bytes());
+            let Ok(text) = std::str::from_utf8(&bytes) else {
+                continue;
+            };
+            if let Ok(mut config) = RunConfig::from_toml_str(text, "fuzz")
+                && config.resolve().is_ok()
+            {
+                accepted += 1;
+            }
+        }
+        assert!(accepted > 0);
+        eprintln!("run configs: {accepted} of 100000 mutations accepted");
+    }
 
     #[test]
     fn the_written_config_reads_back_identically() {

@@ -299,6 +299,12 @@ pub fn read_kwy(path: &Path) -> Result<Vec<EpisodeRecord>, ReadEpisodesError> {
         file: file.clone(),
         source,
     })?;
+    parse_kwy(&text, &file)
+}
+
+/// [`read_kwy`] on text already read; `file` names it in errors.
+pub fn parse_kwy(text: &str, file: &str) -> Result<Vec<EpisodeRecord>, ReadEpisodesError> {
+    let file = file.to_string();
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let line = line.trim();
