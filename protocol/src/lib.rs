@@ -14,6 +14,7 @@ mod message;
 mod observation;
 #[cfg(feature = "process")]
 pub mod process;
+pub mod procfs;
 mod runtime;
 pub mod seed;
 pub mod service;

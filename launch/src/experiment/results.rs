@@ -135,7 +135,7 @@ pub mod fixtures {
         }
         let path = dir.join(super::EPISODES);
         std::fs::write(&path, csv).unwrap();
-        let check = crate::run::EpisodesCheck::of(&path).unwrap();
+        let check = crate::run::summary::EpisodesCheck::of(&path).unwrap();
         let summary = serde_json::json!({
             "takers": takers, "strategy": strategy, "transport": "in-process", "seed": seed,
             "simulated_hours": cycles as f64 / 36000.0, "cycles": cycles, "episodes": episodes.len(),

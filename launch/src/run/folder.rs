@@ -120,35 +120,16 @@ impl RunFolder {
 /// A process other than this one started with `--out` naming `folder`.
 fn process_writing_to(folder: &Path) -> Option<u32> {
     let want: PathBuf = folder.canonicalize().ok()?;
-    let me = std::process::id();
-    for entry in std::fs::read_dir("/proc").ok()?.flatten() {
-        let Some(pid) = entry
-            .file_name()
-            .to_str()
-            .and_then(|s| s.parse::<u32>().ok())
-        else {
-            continue;
-        };
-        if pid == me {
-            continue;
-        }
-        let Ok(cmd) = std::fs::read(entry.path().join("cmdline")) else {
-            continue;
-        };
-        let args: Vec<&[u8]> = cmd.split(|&b| b == 0).collect();
-        let Ok(cwd) = std::fs::read_link(entry.path().join("cwd")) else {
-            continue;
-        };
-        for pair in args.windows(2) {
-            if pair[0] == b"--out" {
-                let out = Path::new(std::ffi::OsStr::from_bytes(pair[1]));
-                if cwd.join(out).canonicalize().ok().as_deref() == Some(&want) {
-                    return Some(pid);
-                }
-            }
-        }
-    }
-    None
+    aarl_protocol::procfs::processes().find_map(|(pid, args)| {
+        let cwd = std::fs::read_link(format!("/proc/{pid}/cwd")).ok()?;
+        args.windows(2)
+            .filter(|w| w[0] == b"--out")
+            .any(|w| {
+                let out = Path::new(std::ffi::OsStr::from_bytes(&w[1]));
+                cwd.join(out).canonicalize().ok().as_deref() == Some(&want)
+            })
+            .then_some(pid)
+    })
 }
 
 #[cfg(test)]

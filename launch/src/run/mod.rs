@@ -4,11 +4,11 @@
 mod config;
 mod folder;
 mod inprocess;
-mod summary;
+pub(crate) mod summary;
 mod supervise;
 
 pub use config::{RunConfig, Transport};
-pub use summary::{EpisodesCheck, RunSummary};
+pub use summary::RunSummary;
 pub use supervise::describe;
 
 use aarl_agent::process::{self as taker_process, TakerStats};
@@ -219,9 +219,7 @@ pub fn execute(
     if session.interrupted {
         return Ok(RunEnd::Interrupted);
     }
-    let episodes_path = out.join("episodes.csv");
-    let episodes = summary::episode_stats(&episodes_path, config.cycles())?;
-    let check = EpisodesCheck::of(&episodes_path)?;
+    let (episodes, check) = summary::episode_stats(&out.join("episodes.csv"), config.cycles())?;
     let summary = summarize(&SummaryInputs {
         config,
         session: &session,

@@ -4,7 +4,8 @@
 use super::config::RunConfig;
 use aarl_agent::process::TakerStats;
 use aarl_protocol::shm::{ExchangeStats, MessageSummary};
-use aarl_server::run::episodes::{EndCounts, EpisodeStats, read_episodes};
+use aarl_server::EpisodeRecord;
+use aarl_server::run::episodes::{EndCounts, EpisodeStats, parse_episodes};
 use aarl_server::run::session::SessionReport;
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
@@ -57,13 +58,15 @@ pub struct EpisodesCheck {
 impl EpisodesCheck {
     /// The record of the file at `path` as it is now.
     pub fn of(path: &Path) -> anyhow::Result<EpisodesCheck> {
-        let bytes = std::fs::read(path).with_context(|| path.display().to_string())?;
-        let rows = read_episodes(path)?;
-        Ok(EpisodesCheck {
+        Ok(read_finished(path)?.1)
+    }
+
+    fn new(bytes: &[u8], rows: &[EpisodeRecord]) -> EpisodesCheck {
+        EpisodesCheck {
             episodes: rows.len() as u64,
             last_end_cycle: rows.last().map_or(0, |r| r.end_cycle),
-            crc32: format!("{:08x}", crc32fast::hash(&bytes)),
-        })
+            crc32: format!("{:08x}", crc32fast::hash(bytes)),
+        }
     }
 
     /// Why the run folder's `episodes.csv` is not the one this record describes (`None`
@@ -86,13 +89,27 @@ impl EpisodesCheck {
     }
 }
 
-/// Reads `episodes.csv` back (the server wrote it) into episode statistics.
-pub fn episode_stats(path: &Path, total_cycles: u64) -> anyhow::Result<EpisodeStats> {
+/// Reads a finished `episodes.csv` back (the server wrote it), once: its episodes and the
+/// record of the file for `summary.json`.
+fn read_finished(path: &Path) -> anyhow::Result<(Vec<EpisodeRecord>, EpisodesCheck)> {
+    let bytes = std::fs::read(path).with_context(|| path.display().to_string())?;
+    let rows = parse_episodes(&bytes, &path.display().to_string())?;
+    let check = EpisodesCheck::new(&bytes, &rows);
+    Ok((rows, check))
+}
+
+/// Episode statistics of a finished `episodes.csv` over a run of `total_cycles`, and the
+/// file's record.
+pub fn episode_stats(
+    path: &Path,
+    total_cycles: u64,
+) -> anyhow::Result<(EpisodeStats, EpisodesCheck)> {
+    let (rows, check) = read_finished(path)?;
     let mut stats = EpisodeStats::new(total_cycles);
-    for record in read_episodes(path)? {
-        stats.add(&record);
+    for record in &rows {
+        stats.add(record);
     }
-    Ok(stats)
+    Ok((stats, check))
 }
 
 /// Everything the summary is computed from.

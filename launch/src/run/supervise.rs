@@ -161,18 +161,7 @@ impl Supervisor {
         self.children
             .iter()
             .filter(|c| c.status.is_none())
-            .find(|c| {
-                std::fs::read_to_string(format!("/proc/{}/stat", c.child.id()))
-                    .ok()
-                    .and_then(|stat| {
-                        let after = &stat[stat.rfind(')')? + 1..];
-                        after
-                            .split_whitespace()
-                            .next()
-                            .map(|s| s == "T" || s == "t")
-                    })
-                    .unwrap_or(false)
-            })
+            .find(|c| aarl_protocol::procfs::is_stopped(c.child.id()))
             .map(|c| c.name.clone())
     }
 

@@ -1,4 +1,5 @@
 use super::{IpcError, OpenError};
+use crate::procfs;
 use crate::service::domain_prefix;
 use iceoryx2::config::Config;
 use iceoryx2::node::{Node, NodeBuilder, node_name::NodeName};
@@ -128,27 +129,10 @@ fn owner_path(run_id: u64) -> PathBuf {
     Path::new(ROOT_BASE).join(format!("{}.owner", domain_prefix(run_id)))
 }
 
-/// A process's start time in clock ticks since boot (`/proc/PID/stat`, field 22), which tells
-/// a live process from a later one that reuses its pid; `None` when it does not exist.
-fn start_time(pid: u32) -> Option<u64> {
-    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
-    // The command name (field 2) is in parentheses and may hold spaces.
-    let after = &stat[stat.rfind(')')? + 1..];
-    after.split_whitespace().nth(19)?.parse().ok()
-}
-
 /// Whether a process of the run (started with `--run-id <hex>`) is still running.
 fn run_has_processes(run_id: u64) -> bool {
     let hex = format!("{run_id:016x}");
-    let Ok(procs) = std::fs::read_dir("/proc") else {
-        return false;
-    };
-    procs.flatten().any(|p| {
-        std::fs::read(p.path().join("cmdline")).is_ok_and(|cmd| {
-            let mut args = cmd.split(|&b| b == 0);
-            args.any(|a| a == b"--run-id") && cmd.windows(hex.len()).any(|w| w == hex.as_bytes())
-        })
-    })
+    procfs::processes().any(|(_, args)| procfs::has_arg(&args, "--run-id", hex.as_bytes()))
 }
 
 /// Records this process (the launcher) as the owner of `run_id`'s domain, before any process of
@@ -156,7 +140,8 @@ fn run_has_processes(run_id: u64) -> bool {
 /// whatever the run left behind.
 pub fn claim_domain(run_id: u64) -> std::io::Result<()> {
     let pid = std::process::id();
-    let started = start_time(pid).ok_or_else(|| std::io::Error::other("no /proc/self/stat"))?;
+    let started =
+        procfs::start_time(pid).ok_or_else(|| std::io::Error::other("no /proc/self/stat"))?;
     std::fs::create_dir_all(ROOT_BASE)?;
     std::fs::write(owner_path(run_id), format!("{pid} {started}\n"))
 }
@@ -190,7 +175,7 @@ pub fn sweep_dead_domains() -> std::io::Result<Vec<u64>> {
         let (Some(Ok(pid)), Some(Ok(started))) = (fields.next(), fields.next()) else {
             continue;
         };
-        let alive = u32::try_from(pid).ok().and_then(start_time) == Some(started);
+        let alive = u32::try_from(pid).ok().and_then(procfs::start_time) == Some(started);
         // The owner's children end within moments of it (`follow_launcher`); wait for them.
         if !alive && !run_has_processes(run_id) {
             remove_domain_resources(run_id)?;

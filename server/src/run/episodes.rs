@@ -37,6 +37,16 @@ pub enum ReadEpisodesError {
 /// Reads an `episodes.csv` back, checking the header and every field.
 pub fn read_episodes(path: &Path) -> Result<Vec<EpisodeRecord>, ReadEpisodesError> {
     let file = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|source| ReadEpisodesError::Io {
+        file: file.clone(),
+        source,
+    })?;
+    parse_episodes(&bytes, &file)
+}
+
+/// [`read_episodes`] on bytes already read; `file` names them in errors.
+pub fn parse_episodes(bytes: &[u8], file: &str) -> Result<Vec<EpisodeRecord>, ReadEpisodesError> {
+    let file = file.to_string();
     let csv_error = |e: csv::Error| {
         let line = e.position().map_or(0, csv::Position::line);
         let message = e.to_string();
@@ -52,7 +62,7 @@ pub fn read_episodes(path: &Path) -> Result<Vec<EpisodeRecord>, ReadEpisodesErro
             },
         }
     };
-    let mut reader = csv::Reader::from_path(path).map_err(csv_error)?;
+    let mut reader = csv::Reader::from_reader(bytes);
     let header = reader.headers().map_err(csv_error)?;
     if header.iter().ne(COLUMNS) {
         return Err(ReadEpisodesError::Csv {

@@ -90,32 +90,26 @@ pub fn serve_session(
 ) -> Result<Served, ServeError> {
     setup.world.validate()?;
     let mut world = World::new(setup.world, setup.seed)?;
-    let create = |name: &str| {
-        let path = setup.out.join(name);
-        std::fs::File::create(&path)
-            .map(BufWriter::new)
-            .map_err(|source| ServeError::Io { path, source })
-    };
-    let io = |name: &str| {
-        let path = setup.out.join(name);
+    // Each output file: created, then its header written; an error names the file.
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
         move |source| ServeError::Io { path, source }
     };
-    let csv = EpisodeWriter::new(create("episodes.csv")?).map_err(io("episodes.csv"))?;
+    let create = |path: &Path| {
+        std::fs::File::create(path)
+            .map(BufWriter::new)
+            .map_err(io(path))
+    };
+    let (csv_path, kwy_path) = (
+        setup.out.join("episodes.csv"),
+        setup.out.join("episodes.kwy"),
+    );
+    let csv = EpisodeWriter::new(create(&csv_path)?).map_err(io(&csv_path))?;
     let (keepers, takers) = (setup.world.takers + 1, setup.world.takers);
-    let kwy = KwyWriter::new(create("episodes.kwy")?, keepers, takers, setup.world.field)
-        .map_err(io("episodes.kwy"))?;
+    let kwy = KwyWriter::new(create(&kwy_path)?, keepers, takers, setup.world.field)
+        .map_err(io(&kwy_path))?;
     let trace = match setup.trace {
-        Some(path) => {
-            let file = std::fs::File::create(path).map_err(|source| ServeError::Io {
-                path: path.to_path_buf(),
-                source,
-            })?;
-            let trace = TraceWriter::new(BufWriter::new(file), keepers, takers);
-            Some(trace.map_err(|source| ServeError::Io {
-                path: path.to_path_buf(),
-                source,
-            })?)
-        }
+        Some(path) => Some(TraceWriter::new(create(path)?, keepers, takers).map_err(io(path))?),
         None => None,
     };
     let mut writer = ((csv, kwy), trace);
