@@ -94,10 +94,16 @@ pub fn keepaway(v: &TakerView<'_>, t: usize, memory: &mut skills::InterceptMemor
     if other != t && other_dist < ka && other_dist <= closest_keeper {
         return skills::turn_body_to_point(p, me, v.pred.ball_at(1), 1);
     }
+    intercept(v, t, memory)
+}
+
+/// Taker `t` going for the ball with the configured interception skill.
+fn intercept(v: &TakerView<'_>, t: usize, memory: &mut skills::InterceptMemory) -> Command {
     let cycles = (v.pred.taker_cycles[t], v.pred.fastest_keeper_cycles());
+    let me = &v.takers[t];
     skills::intercept_with(
         v.intercept,
-        p,
+        v.p,
         me,
         v.pred,
         cycles,
@@ -126,9 +132,7 @@ pub fn learning(
             if use_tackle && tackle_fail_probability(p, me, v.ball.pos) < 1.0 {
                 Command::Tackle { arg: 0.0 }
             } else {
-                let cycles = (v.pred.taker_cycles[t], v.pred.fastest_keeper_cycles());
-                let (zero, cycle) = (TAKER_ZERO_DEG, v.cycle);
-                skills::intercept_with(v.intercept, p, me, v.pred, cycles, zero, cycle, memory)
+                intercept(v, t, memory)
             }
         }
         Macro::MarkKeeper(k) => skills::mark(p, me, v.keepers[k].pos, v.ball.pos),
