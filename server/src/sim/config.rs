@@ -89,10 +89,8 @@ pub enum Perception {
     Framework,
 }
 
-/// The keeper hold threshold of keepaway_orla (the default).
+/// The keeper hold threshold of keepaway_orla (the default; keepaway 0.6 holds at 5 m).
 pub const HOLD_DISTANCE_ORLA: f64 = 10.0;
-/// The keeper hold threshold of keepaway 0.6.
-pub const HOLD_DISTANCE_KEEPAWAY: f64 = 5.0;
 
 impl Default for WorldConfig {
     fn default() -> Self {
