@@ -63,8 +63,17 @@ mod tests {
             .arg("5")
             .spawn()
             .unwrap();
-        let listed =
-            processes().any(|(pid, args)| pid == child.id() && has_arg(&args, "sleep", b"5"));
+        // Until the child has exec'd, /proc shows the parent's command line: look again for
+        // a while.
+        let until = std::time::Instant::now() + std::time::Duration::from_secs(5);
+        let listed = loop {
+            let found =
+                processes().any(|(pid, args)| pid == child.id() && has_arg(&args, "sleep", b"5"));
+            if found || std::time::Instant::now() > until {
+                break found;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        };
         child.kill().unwrap();
         child.wait().unwrap();
         assert!(listed);
