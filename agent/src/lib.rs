@@ -8,11 +8,13 @@
 //!
 //! On top: [`taker`] (one decision, observation to action message, for every transport; the
 //! [`Strategy`] says which halves it uses), [`run_file`] and [`process`] (the `aarl-taker`
-//! process over iceoryx2). No I/O on the decision path.
+//! process over iceoryx2), [`resume`] (a taker's half of a run checkpoint). No I/O on the
+//! decision path.
 
 pub mod argumentation;
 pub mod learning;
 pub mod process;
+pub mod resume;
 pub mod run_file;
 pub mod taker;
 

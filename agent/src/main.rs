@@ -21,9 +21,13 @@ struct Cli {
     /// This taker's number, 1-based (taker-1 is T1).
     #[arg(long)]
     taker: usize,
-    /// The run folder (the taker writes logs/taker-<i>-stats.json there at the end).
+    /// The run folder (the taker writes logs/taker-<i>-stats.json there at the end, and its
+    /// checkpoints to checkpoint/).
     #[arg(long)]
     out: PathBuf,
+    /// Go on from the run's checkpoint taken at this cycle (given by `aarl run --resume`).
+    #[arg(long)]
+    resume_cycle: Option<u64>,
 }
 
 fn main() -> ExitCode {
@@ -45,7 +49,14 @@ fn main() -> ExitCode {
         eprintln!("aarl-taker: {e}");
         return ExitCode::from(1);
     }
-    match process::run(&cli.config, cli.run_id, me, &stop) {
+    let place = process::TakerRun {
+        config: &cli.config,
+        run_id: cli.run_id,
+        me,
+        out: &cli.out,
+        resume: cli.resume_cycle,
+    };
+    match process::run(&place, &stop) {
         Ok(stats) => {
             let path = process::stats_path(&cli.out, me);
             let written = serde_json::to_vec_pretty(&stats)

@@ -2,6 +2,7 @@
 //! the observation, publish the applicable arguments, collect the teammates' arguments for
 //! the same cycle, decide, publish the action. Every wait is bounded.
 
+use crate::resume::{ResumeError, TakerCheckpointer};
 use crate::run_file::{RunFileError, TakerRunFile};
 use crate::taker::{Taker, TakerCounters, TakerError};
 use aarl_protocol::Observation;
@@ -44,6 +45,8 @@ pub enum ProcessError {
     Send(#[from] SendError),
     #[error(transparent)]
     Collect(#[from] CollectError),
+    #[error("resuming: {0}")]
+    Resume(#[from] ResumeError),
     #[error("{path}: {source}")]
     Io {
         path: PathBuf,
@@ -60,16 +63,38 @@ impl ProcessError {
 /// How often a waiting taker looks at the stop flag.
 const STOP_CHECK: Duration = Duration::from_millis(200);
 
+/// Where a taker process belongs: its run, its place in it, and where it goes on from.
+#[derive(Debug, Clone, Copy)]
+pub struct TakerRun<'a> {
+    /// The run's `config.toml`.
+    pub config: &'a Path,
+    pub run_id: u64,
+    /// 0-based taker index.
+    pub me: usize,
+    /// The run folder (checkpoints go to `checkpoint/` there).
+    pub out: &'a Path,
+    /// Go on from the run's checkpoint taken at this cycle.
+    pub resume: Option<u64>,
+}
+
 /// Runs taker `me` of the run until the server's stop (or `stop`); returns its counters.
-pub fn run(
-    config: &Path,
-    run_id: u64,
-    me: usize,
-    stop: &Arc<AtomicBool>,
-) -> Result<TakerStats, ProcessError> {
+/// Observations flagged `checkpoint` make it save its state first.
+pub fn run(place: &TakerRun<'_>, stop: &Arc<AtomicBool>) -> Result<TakerStats, ProcessError> {
+    let TakerRun {
+        config,
+        run_id,
+        me,
+        out,
+        resume,
+    } = *place;
     let file = TakerRunFile::load(config)?;
     let arguments = file.argument_set()?;
     let mut taker = Taker::new(&file.setup(me, &arguments))?;
+    let prior = match resume {
+        Some(cycle) => crate::resume::restore(&mut taker, out, cycle, file.config_crc)?,
+        None => None,
+    };
+    let mut checkpoints = TakerCheckpointer::new(out, me, file.config_crc, resume);
     let domain = Domain::new(run_id)?;
     let wait = WaitStrategy::spin_then_block(file.runtime.spin());
     let mut ports = TakerPorts::<ipc::Service>::open(&domain, me, file.takers, wait)?;
@@ -106,6 +131,13 @@ pub fn run(
         if received == Received::Stop || stop.load(Ordering::Relaxed) {
             break;
         }
+        if obs.wants_checkpoint() {
+            let exchange = Some(ports.stats().to_record());
+            if let Err(e) = checkpoints.save(&taker, obs.header.cycle, exchange) {
+                // The run goes on; a resume uses the checkpoint before this one.
+                tracing::warn!("checkpoint at cycle {} failed: {e}", obs.header.cycle);
+            }
+        }
         if let Some(own) = taker.observe(&obs) {
             ports.publish_arguments(&own)?;
             let deadline = Instant::now() + file.runtime.message_timeout();
@@ -119,9 +151,13 @@ pub fn run(
         }
         ports.publish_action(&taker.step()?)?;
     }
+    let mut exchange = ports.stats().clone();
+    if let Some(prior) = &prior {
+        exchange.merge(&aarl_protocol::shm::ExchangeStats::from_record(prior));
+    }
     Ok(TakerStats {
         taker: me,
         counters: taker.counters(),
-        exchange: ports.stats().to_record(),
+        exchange: exchange.to_record(),
     })
 }

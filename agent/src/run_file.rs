@@ -23,6 +23,9 @@ pub struct TakerRunFile {
     pub learner: LearnerConfig,
     pub shaping: ShapingConfig,
     pub runtime: RuntimeConfig,
+    /// CRC-32 of the file as read (checkpoints record it).
+    #[serde(skip)]
+    pub config_crc: u32,
 }
 
 impl Default for TakerRunFile {
@@ -37,6 +40,7 @@ impl Default for TakerRunFile {
             learner: LearnerConfig::default(),
             shaping: ShapingConfig::default(),
             runtime: RuntimeConfig::default(),
+            config_crc: 0,
         }
     }
 }
@@ -53,7 +57,14 @@ pub enum RunFileError {
 
 impl TakerRunFile {
     pub fn load(path: &Path) -> Result<TakerRunFile, RunFileError> {
-        Ok(load_run_file(path)?)
+        let mut file: TakerRunFile = load_run_file(path)?;
+        file.config_crc = aarl_protocol::checkpoint::config_crc32(path).map_err(|source| {
+            aarl_protocol::RunFileError::Read {
+                path: path.display().to_string(),
+                source,
+            }
+        })?;
+        Ok(file)
     }
 
     /// The argument set of the run, with the `c` override applied.

@@ -170,6 +170,39 @@ impl Taker {
         self.learner.as_ref()
     }
 
+    /// Between decisions, a taker's state is its counters and its learner (weights, traces,
+    /// exploration generator, the episode in progress); the engine and the potentials are
+    /// functions of the setup, and the rest is scratch overwritten each decision.
+    pub(crate) fn state(&self) -> (TakerCounters, Option<&Learner>) {
+        (self.counters, self.learner.as_ref())
+    }
+
+    /// Puts back what [`Taker::state`] gave, refusing a learner of another shape or setting.
+    pub(crate) fn restore(
+        &mut self,
+        counters: TakerCounters,
+        learner: Option<Learner>,
+    ) -> Result<(), String> {
+        match (&self.learner, &learner) {
+            (None, None) => {}
+            (Some(mine), Some(saved))
+                if mine.config == saved.config
+                    && mine.kinds == saved.kinds
+                    && mine.n_actions == saved.n_actions => {}
+            (Some(_), Some(_)) => {
+                return Err("its learner has another configuration than this run's".into());
+            }
+            (Some(_), None) => return Err("it has no learner; this run's takers learn".into()),
+            (None, Some(_)) => {
+                return Err("it has a learner; this run's takers do not learn".into());
+            }
+        }
+        self.counters = counters;
+        self.learner = learner;
+        self.observed = None;
+        Ok(())
+    }
+
     /// First half of a decision: reads the observation and returns this taker's applicable
     /// arguments as the message to publish when it exchanges them with its teammates.
     pub fn observe(&mut self, obs: &Observation) -> Option<ArgumentMsg> {

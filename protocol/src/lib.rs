@@ -8,6 +8,7 @@
 //! bounded lock-step exchange on top of them, generic over the iceoryx2 service type.
 
 mod action;
+pub mod checkpoint;
 #[cfg(feature = "fuzz")]
 pub mod fuzz;
 mod message;

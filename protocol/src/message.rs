@@ -2,7 +2,7 @@ use crate::{MAX_TAKERS, Observation};
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Bumped whenever a message layout or meaning changes; checked on every message.
-pub const PROTOCOL_VERSION: u32 = 2;
+pub const PROTOCOL_VERSION: u32 = 3;
 
 /// Words of the argument bitset: 4N²+N candidate arguments for N = 8 is 264 bits.
 pub const ARGUMENT_WORDS: usize = 5;
@@ -191,6 +191,8 @@ pub enum MessageError {
     Action(#[from] crate::ActionCodeError),
     #[error("observation declares {got} takers; 1..={MAX_TAKERS} are supported")]
     Takers { got: u32 },
+    #[error("flag {name} = {got}, expected 0 or 1")]
+    Flag { name: &'static str, got: u8 },
 }
 
 impl Observation {
@@ -205,6 +207,12 @@ impl Observation {
         }
         if self.takers as usize != takers || takers == 0 || takers > MAX_TAKERS {
             return Err(MessageError::Takers { got: self.takers });
+        }
+        if self.checkpoint > 1 {
+            return Err(MessageError::Flag {
+                name: "checkpoint",
+                got: self.checkpoint,
+            });
         }
         Ok(())
     }

@@ -15,7 +15,7 @@ pub struct Body {
 /// of the field as that taker sees it (exact, or quantised per observer), and where the
 /// episode stands. Fixed size so it can live in shared memory.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("aarl/Observation/v1")]
+#[type_name("aarl/Observation/v2")]
 #[repr(C)]
 pub struct Observation {
     pub header: Header,
@@ -27,7 +27,11 @@ pub struct Observation {
     pub decision_due: u8,
     /// 0 while the episode goes on, else [`EndReason::code`] of how it just ended.
     pub end: u8,
-    pub _pad: [u8; 6],
+    /// 1 when the taker must save its state (`RUN/checkpoint/`) before it reads this
+    /// observation: the server saves the world at the same cycle, so the files together are
+    /// the run at a decision boundary (`aarl run --resume`).
+    pub checkpoint: u8,
+    pub _pad: [u8; 5],
     /// Cycles since the current episode began (the reset cycle is 0).
     pub episode_cycle: u64,
     pub ball: Body,
@@ -45,7 +49,8 @@ impl Default for Observation {
             takers: 0,
             decision_due: 0,
             end: 0,
-            _pad: [0; 6],
+            checkpoint: 0,
+            _pad: [0; 5],
             episode_cycle: 0,
             ball: Body::default(),
             keepers: [Body::default(); MAX_KEEPERS],
@@ -71,6 +76,11 @@ impl Observation {
 
     pub fn is_decision(&self) -> bool {
         self.decision_due != 0
+    }
+
+    /// Whether the taker must checkpoint before acting on this observation.
+    pub fn wants_checkpoint(&self) -> bool {
+        self.checkpoint != 0
     }
 
     pub fn end_reason(&self) -> Option<EndReason> {

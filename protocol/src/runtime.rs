@@ -16,6 +16,12 @@ pub struct RuntimeConfig {
     pub message_timeout_ms: u64,
     /// Longest the server waits for all takers to connect.
     pub handshake_timeout_ms: u64,
+    /// Checkpoint every this many finished episodes (`aarl run --checkpoint-every`); 0 means
+    /// by wall time instead.
+    pub checkpoint_episodes: u64,
+    /// Without `checkpoint_episodes`: checkpoint every this many seconds of wall time (a
+    /// minute loses at most a minute of a crashed run); 0 with both means never.
+    pub checkpoint_seconds: u64,
 }
 
 impl Default for RuntimeConfig {
@@ -24,6 +30,8 @@ impl Default for RuntimeConfig {
             spin_us: 50,
             message_timeout_ms: 1_000,
             handshake_timeout_ms: 30_000,
+            checkpoint_episodes: 0,
+            checkpoint_seconds: 60,
         }
     }
 }
@@ -69,7 +77,29 @@ impl RuntimeConfig {
             self.handshake_timeout_ms,
             1..=3_600_000,
             "1 to 3600000 milliseconds",
+        )?;
+        check(
+            "checkpoint_episodes",
+            self.checkpoint_episodes,
+            0..=1_000_000_000,
+            "0 (by time) to 1000000000 episodes",
+        )?;
+        check(
+            "checkpoint_seconds",
+            self.checkpoint_seconds,
+            0..=31_536_000,
+            "0 (never) to 31536000 seconds",
         )
+    }
+
+    /// When the server checkpoints the run.
+    pub fn checkpoint_every(&self) -> crate::checkpoint::CheckpointEvery {
+        use crate::checkpoint::CheckpointEvery;
+        match (self.checkpoint_episodes, self.checkpoint_seconds) {
+            (0, 0) => CheckpointEvery::Never,
+            (0, s) => CheckpointEvery::Seconds(s),
+            (k, _) => CheckpointEvery::Episodes(k),
+        }
     }
 
     pub fn spin(&self) -> Duration {

@@ -62,11 +62,19 @@ struct Cli {
     /// Run id (hex) naming the run's iceoryx2 domain; given by `aarl run`.
     #[arg(long, value_parser = aarl_protocol::parse_run_id)]
     run_id: Option<u64>,
+    /// Go on from the run's checkpoint taken at this cycle (given by `aarl run --resume`).
+    #[arg(long, requires = "config")]
+    resume_cycle: Option<u64>,
 }
 
 /// Serves a run of `aarl run`: SIGTERM or SIGINT stop it cooperatively (the takers are told,
 /// finished episodes stay on disk).
-fn serve(config: &std::path::Path, run_id: u64, out: &std::path::Path) -> ExitCode {
+fn serve(
+    config: &std::path::Path,
+    run_id: u64,
+    out: &std::path::Path,
+    resume: Option<u64>,
+) -> ExitCode {
     let stop = match aarl_protocol::process::stop_flag() {
         Ok(stop) => stop,
         Err(e) => {
@@ -78,7 +86,7 @@ fn serve(config: &std::path::Path, run_id: u64, out: &std::path::Path) -> ExitCo
         eprintln!("aarl-server: {e}");
         return ExitCode::from(1);
     }
-    match aarl_server::run::serve::serve(config, run_id, out, &stop) {
+    match aarl_server::run::serve::serve(config, run_id, out, &stop, resume) {
         Ok(stats) => {
             let s = stats.session;
             tracing::info!(
@@ -129,7 +137,7 @@ fn main() -> ExitCode {
             eprintln!("aarl-server: --config needs --run-id and --out (they come from `aarl run`)");
             return ExitCode::from(2);
         };
-        return serve(config, run_id, out);
+        return serve(config, run_id, out, cli.resume_cycle);
     }
     if !cli.standalone {
         eprintln!(

@@ -141,3 +141,40 @@ pub fn stderr_of(child: &mut Child) -> String {
     }
     text
 }
+
+/// The cycles of the complete checkpoints in `run` (server file and one per taker).
+pub fn complete_checkpoints(run: &Path, takers: usize) -> Vec<u64> {
+    let dir = run.join("checkpoint");
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| e.file_name().into_string().ok())
+        .collect();
+    let mut cycles: Vec<u64> = names
+        .iter()
+        .filter_map(|n| {
+            n.strip_prefix("server-")?
+                .strip_suffix(".bin")?
+                .parse()
+                .ok()
+        })
+        .filter(|c| (1..=takers).all(|i| names.contains(&format!("taker-{i}-{c}.bin"))))
+        .collect();
+    cycles.sort_unstable();
+    cycles
+}
+
+/// Waits (bounded) until no process of the run in `run` is left.
+pub fn wait_gone(run: &Path) {
+    let needle = run.to_str().unwrap();
+    let until = Instant::now() + Duration::from_secs(10);
+    while !processes_with(needle).is_empty() {
+        assert!(
+            Instant::now() < until,
+            "processes of {needle} still running: {:?}",
+            processes_with(needle)
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}

@@ -135,6 +135,29 @@ pub fn prepare(out: &Path, plan: &Plan) -> Result<Prepared, JobsError> {
             done.push(spec);
             continue;
         }
+        // An interrupted run with a checkpoint and the same settings goes on from it
+        // (`aarl run --resume` checks the checkpoint and starts afresh if it cannot).
+        let old_config = std::fs::read_to_string(&config_path).unwrap_or_default();
+        let checkpointed =
+            !aarl_protocol::checkpoint::cycles(&dir, aarl_protocol::checkpoint::Writer::Server)
+                .is_empty();
+        if checkpointed && old_config == config && dir.join("config.toml").is_file() {
+            notices.push(format!(
+                "{}: interrupted; going on from its checkpoint",
+                spec.dir.display()
+            ));
+            jobs.push(Job {
+                name: spec.dir.display().to_string(),
+                args: vec![
+                    "run".into(),
+                    "--resume".into(),
+                    dir.clone().into_os_string(),
+                ],
+                dir,
+                cycles: aarl_protocol::cycles_for_hours(series.hours),
+            });
+            continue;
+        }
         if dir.exists() {
             std::fs::remove_dir_all(&dir).map_err(io(&dir))?;
         }

@@ -7,7 +7,7 @@ mod jobs;
 mod plan;
 pub(crate) mod plot;
 mod report;
-mod results;
+pub(crate) mod results;
 pub(crate) mod stats;
 
 use plan::{Overrides, Plan, Preset, Transport};

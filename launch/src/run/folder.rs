@@ -16,6 +16,7 @@ pub const RUN_FILES: &[&str] = &[
     "episodes.kwy",
     "summary.json",
     "logs",
+    aarl_protocol::checkpoint::DIR,
 ];
 /// The lock file (kept after the run: removing it could race a run that is taking it).
 pub const LOCK: &str = ".lock";
@@ -55,6 +56,16 @@ impl RunFolder {
     /// processes still running there) or if it holds a run's files, unless `force`, which
     /// removes them.
     pub fn acquire(path: &Path, force: bool) -> Result<RunFolder, FolderError> {
+        RunFolder::take(path, if force { Use::Force } else { Use::Fresh })
+    }
+
+    /// Takes the folder of an earlier run to go on with it (`aarl run --resume`): its files
+    /// stay.
+    pub fn resume(path: &Path) -> Result<RunFolder, FolderError> {
+        RunFolder::take(path, Use::Resume)
+    }
+
+    fn take(path: &Path, how: Use) -> Result<RunFolder, FolderError> {
         std::fs::create_dir_all(path).map_err(io(path))?;
         let lock_path = path.join(LOCK);
         let lock = File::options()
@@ -91,8 +102,8 @@ impl RunFolder {
             .copied()
             .filter(|f| path.join(f).exists())
             .collect();
-        if !found.is_empty() {
-            if !force {
+        if !found.is_empty() && how != Use::Resume {
+            if how == Use::Fresh {
                 return Err(FolderError::Used {
                     path: path.display().to_string(),
                     files: found.join(", "),
@@ -115,6 +126,17 @@ impl RunFolder {
         writeln!(lock, "{}", std::process::id()).map_err(io(&lock_path))?;
         Ok(RunFolder { _lock: lock })
     }
+}
+
+/// What the run taking a folder does with an earlier run's files there.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Use {
+    /// Refuse them.
+    Fresh,
+    /// Remove them.
+    Force,
+    /// Go on with them.
+    Resume,
 }
 
 /// A process other than this one started with `--out` naming `folder`.

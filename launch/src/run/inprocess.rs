@@ -4,6 +4,7 @@
 //! message by a direct call, so a seed gives the same `episodes.csv` either way.
 
 use aarl_agent::Taker;
+use aarl_agent::resume::TakerCheckpointer;
 use aarl_protocol::shm::ExchangeStats;
 use aarl_protocol::{ActionMsg, ArgumentMsg, MAX_TAKERS, Observation};
 use aarl_server::run::session::{LinkError, TakerLink};
@@ -11,6 +12,8 @@ use aarl_server::run::session::{LinkError, TakerLink};
 #[derive(Debug)]
 pub struct InProcessLink {
     takers: Vec<Taker>,
+    /// One per taker: each saves its half of a checkpoint as its process would.
+    checkpoints: Vec<TakerCheckpointer>,
     published: [Option<ArgumentMsg>; MAX_TAKERS],
     /// Only the decision latency (all takers' decisions, by direct calls); nothing is sent.
     stats: ExchangeStats,
@@ -26,9 +29,10 @@ pub struct Refused {
 }
 
 impl InProcessLink {
-    pub fn new(takers: Vec<Taker>) -> InProcessLink {
+    pub fn new(takers: Vec<Taker>, checkpoints: Vec<TakerCheckpointer>) -> InProcessLink {
         InProcessLink {
             takers,
+            checkpoints,
             published: [None; MAX_TAKERS],
             stats: ExchangeStats::default(),
         }
@@ -51,6 +55,18 @@ impl TakerLink for InProcessLink {
         _deadline: Option<std::time::Instant>,
     ) -> Result<(), LinkError> {
         let started = std::time::Instant::now();
+        for ((taker, obs), checkpoints) in self
+            .takers
+            .iter()
+            .zip(observations)
+            .zip(&mut self.checkpoints)
+        {
+            if obs.wants_checkpoint()
+                && let Err(e) = checkpoints.save(taker, obs.header.cycle, None)
+            {
+                tracing::warn!("checkpoint at cycle {} failed: {e}", obs.header.cycle);
+            }
+        }
         for (i, taker) in self.takers.iter_mut().enumerate() {
             self.published[i] = taker.observe(&observations[i]);
         }

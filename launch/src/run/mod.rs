@@ -4,6 +4,7 @@
 mod config;
 mod folder;
 mod inprocess;
+mod resume;
 pub(crate) mod summary;
 mod supervise;
 
@@ -12,12 +13,14 @@ pub use summary::RunSummary;
 pub use supervise::describe;
 
 use aarl_agent::process::{self as taker_process, TakerStats};
+use aarl_agent::resume::TakerCheckpointer;
 use aarl_agent::run_file::TakerRunFile;
 use aarl_agent::{Exchange, Strategy, Taker};
 use aarl_protocol::shm::{
     ExchangeStats, claim_domain, remove_domain_resources, sweep_dead_domains,
 };
 use aarl_server::ObservationMode;
+use aarl_server::run::checkpoint::ServerCheckpoint;
 use aarl_server::run::episodes::write_json_atomic;
 use aarl_server::run::run_file::ServerRunFile;
 use aarl_server::run::serve::{self, ServerStats, serve_session};
@@ -74,6 +77,21 @@ pub struct RunArgs {
     /// Start afresh in a folder that holds an earlier run: its files are removed first.
     #[arg(long)]
     pub force: bool,
+    /// Checkpoint every K finished episodes [default: every 60 s of wall time].
+    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
+    pub checkpoint_every: Option<u64>,
+    /// Go on with the crashed or interrupted run in RUN from its newest complete checkpoint
+    /// (its settings are RUN/config.toml's); the episodes end as they would have without the
+    /// interruption.
+    #[arg(
+        long,
+        value_name = "RUN",
+        conflicts_with_all = [
+            "takers", "strategy", "hours", "seed", "transport", "exchange", "observation",
+            "realtime", "field", "args", "config", "out", "force", "checkpoint_every",
+        ]
+    )]
+    pub resume: Option<PathBuf>,
 }
 
 /// `--strategy`, listing the contract's names in `--help` and in errors.
@@ -118,12 +136,18 @@ impl RunArgs {
         if self.args.is_some() {
             c.args = self.args.clone();
         }
+        if let Some(k) = self.checkpoint_every {
+            c.runtime.checkpoint_episodes = k;
+        }
         c.resolve()?;
         Ok(c)
     }
 }
 
 pub fn main(args: RunArgs) -> anyhow::Result<ExitCode> {
+    if let Some(run) = &args.resume {
+        return resume::main(run);
+    }
     let config = match args.resolve() {
         Ok(c) => c,
         Err(e) => {
@@ -145,6 +169,11 @@ pub fn main(args: RunArgs) -> anyhow::Result<ExitCode> {
     // Started by `aarl experiment`: end with it.
     aarl_protocol::process::follow_launcher()?;
     let outcome = execute(&config, &out, &interrupted)?;
+    Ok(report(&config, &out, outcome))
+}
+
+/// Tells the user how the run ended; the exit code says it too.
+fn report(config: &RunConfig, out: &Path, outcome: RunEnd) -> ExitCode {
     match outcome {
         RunEnd::Done(summary) => {
             println!(
@@ -162,22 +191,36 @@ pub fn main(args: RunArgs) -> anyhow::Result<ExitCode> {
                     "no arguments".into()
                 }
             );
-            Ok(ExitCode::SUCCESS)
+            ExitCode::SUCCESS
         }
         RunEnd::Interrupted => {
             eprintln!(
-                "aarl run: interrupted; finished episodes are in {}",
-                out.display()
+                "aarl run: interrupted; finished episodes are in {}{}",
+                out.display(),
+                resume_hint(out)
             );
-            Ok(ExitCode::from(130))
+            ExitCode::from(130)
         }
         RunEnd::Failed(message) => {
             eprintln!(
-                "aarl run: {message}; finished episodes are in {}",
-                out.display()
+                "aarl run: {message}; finished episodes are in {}{}",
+                out.display(),
+                resume_hint(out)
             );
-            Ok(ExitCode::from(1))
+            ExitCode::from(1)
         }
+    }
+}
+
+/// How to go on with a run that stopped early, when it has a checkpoint to go on from.
+fn resume_hint(out: &Path) -> String {
+    let cycles = aarl_protocol::checkpoint::cycles(out, aarl_protocol::checkpoint::Writer::Server);
+    match cycles.first() {
+        Some(cycle) => format!(
+            " (go on from its checkpoint at cycle {cycle}: aarl run --resume {})",
+            out.display()
+        ),
+        None => String::new(),
     }
 }
 
@@ -201,11 +244,23 @@ pub fn execute(
     let config_path = out.join("config.toml");
     std::fs::write(&config_path, config.to_toml()?)
         .with_context(|| config_path.display().to_string())?;
+    go_on(config, out, interrupted, None)
+}
+
+/// Runs the run whose `config.toml` is in `out` from its start, or from the checkpoint at
+/// `resume`'s cycle (whose counters it goes on with).
+fn go_on(
+    config: &RunConfig,
+    out: &Path,
+    interrupted: &Arc<AtomicBool>,
+    resume: Option<u64>,
+) -> anyhow::Result<RunEnd> {
+    let config_path = out.join("config.toml");
     let started = Instant::now();
     let run_id = new_run_id();
     let end = match config.transport {
-        Transport::InProcess => run_in_process(&config_path, run_id, out, interrupted)?,
-        Transport::Shm => run_shm(config, &config_path, run_id, out, interrupted)?,
+        Transport::InProcess => run_in_process(&config_path, run_id, out, interrupted, resume)?,
+        Transport::Shm => run_shm(config, &config_path, run_id, out, interrupted, resume)?,
     };
     let Finished {
         session,
@@ -220,17 +275,32 @@ pub fn execute(
         return Ok(RunEnd::Interrupted);
     }
     let (episodes, check) = summary::episode_stats(&out.join("episodes.csv"), config.cycles())?;
+    // A resumed run's wall time is the time of each of its parts (the server's clock runs on
+    // from the checkpoint; start-up and shutdown of this part are added here).
+    let earlier = match resume {
+        Some(cycle) => ServerCheckpoint::load(out, cycle)
+            .map(|c| c.report.wall_seconds)
+            .unwrap_or(0.0),
+        None => 0.0,
+    };
     let summary = summarize(&SummaryInputs {
         config,
         session: &session,
         episodes: &episodes,
-        wall_seconds: started.elapsed().as_secs_f64(),
+        wall_seconds: earlier + started.elapsed().as_secs_f64(),
         exchange: &exchange,
         takers: &takers,
         episodes_csv: Some(&check),
     });
     let path = out.join("summary.json");
     write_json_atomic(&path, &summary).with_context(|| path.display().to_string())?;
+    // The summary stands for the finished run; its checkpoints are of no further use.
+    let checkpoints = aarl_protocol::checkpoint::dir(out);
+    if checkpoints.exists()
+        && let Err(e) = std::fs::remove_dir_all(&checkpoints)
+    {
+        tracing::warn!("removing {}: {e}", checkpoints.display());
+    }
     Ok(RunEnd::Done(Box::new(summary)))
 }
 
@@ -268,10 +338,15 @@ fn run_in_process(
     run_id: u64,
     out: &Path,
     interrupted: &AtomicBool,
+    resume: Option<u64>,
 ) -> anyhow::Result<Ended> {
     let server = ServerRunFile::load(config_path)?;
     let world = server.world_config(run_id);
-    let setup = server.setup(&world, out, interrupted);
+    let resumed = resume
+        .map(|cycle| ServerCheckpoint::load(out, cycle))
+        .transpose()?;
+    let mut setup = server.setup(&world, out, interrupted);
+    setup.resume = resumed.as_ref();
     let file = TakerRunFile::load(config_path)?;
     if file.strategy == Strategy::Keepaway {
         let served = serve_session(&setup, None)?;
@@ -282,10 +357,17 @@ fn run_in_process(
         ));
     }
     let arguments = file.argument_set()?;
-    let takers = (0..file.takers)
-        .map(|i| Taker::new(&file.setup(i, &arguments)))
-        .collect::<Result<Vec<_>, _>>()?;
-    let mut link = InProcessLink::new(takers);
+    let mut takers = Vec::with_capacity(file.takers);
+    let mut checkpoints = Vec::with_capacity(file.takers);
+    for i in 0..file.takers {
+        let mut taker = Taker::new(&file.setup(i, &arguments))?;
+        if let Some(cycle) = resume {
+            aarl_agent::resume::restore(&mut taker, out, cycle, file.config_crc)?;
+        }
+        takers.push(taker);
+        checkpoints.push(TakerCheckpointer::new(out, i, file.config_crc, resume));
+    }
+    let mut link = InProcessLink::new(takers, checkpoints);
     let served = serve_session(&setup, Some(&mut link))?;
     let takers = link
         .takers()
@@ -353,6 +435,7 @@ fn run_shm(
     run_id: u64,
     out: &Path,
     interrupted: &Arc<AtomicBool>,
+    resume: Option<u64>,
 ) -> anyhow::Result<Ended> {
     let server_bin = sibling("aarl-server")?;
     let taker_bin = if config.strategy == Strategy::Keepaway {
@@ -377,9 +460,20 @@ fn run_shm(
         Err(e) => tracing::warn!("sweeping dead runs' shared-memory files: {e}"),
     }
     claim_domain(run_id).context("recording this run as its domain's owner")?;
+    // A resumed run's processes add to the logs of the run's earlier part.
     let log = |name: &str| {
         let path = out.join("logs").join(format!("{name}.log"));
-        std::fs::File::create(&path).with_context(|| path.display().to_string())
+        std::fs::File::options()
+            .create(true)
+            .write(true)
+            .append(resume.is_some())
+            .truncate(resume.is_none())
+            .open(&path)
+            .with_context(|| path.display().to_string())
+    };
+    let resume_args: Vec<String> = match resume {
+        Some(cycle) => vec!["--resume-cycle".into(), cycle.to_string()],
+        None => Vec::new(),
     };
     let mut sup = Supervisor::new(Arc::clone(interrupted));
     let mut server = Command::new(&server_bin);
@@ -389,7 +483,8 @@ fn run_shm(
         .arg("--run-id")
         .arg(&run_hex)
         .arg("--out")
-        .arg(out);
+        .arg(out)
+        .args(&resume_args);
     sup.spawn("server", server, log("server")?)
         .context("starting aarl-server")?;
     if let Some(bin) = &taker_bin {
@@ -404,7 +499,8 @@ fn run_shm(
                 .arg("--taker")
                 .arg(i.to_string())
                 .arg("--out")
-                .arg(out);
+                .arg(out)
+                .args(&resume_args);
             sup.spawn(&name, taker, log(&name)?)
                 .with_context(|| format!("starting {name}"))?;
         }

@@ -22,10 +22,12 @@ pub enum RejectReason {
     Duplicate,
     /// A future-cycle argument message that found the sender's pending buffer full.
     Overflow,
+    /// A flag byte outside 0/1.
+    Flag,
 }
 
 impl RejectReason {
-    pub const ALL: [RejectReason; 12] = [
+    pub const ALL: [RejectReason; 13] = [
         RejectReason::Version,
         RejectReason::Run,
         RejectReason::Stale,
@@ -38,6 +40,7 @@ impl RejectReason {
         RejectReason::ControlKind,
         RejectReason::Duplicate,
         RejectReason::Overflow,
+        RejectReason::Flag,
     ];
 
     pub const fn as_str(self) -> &'static str {
@@ -54,6 +57,7 @@ impl RejectReason {
             RejectReason::ControlKind => "control_kind",
             RejectReason::Duplicate => "duplicate",
             RejectReason::Overflow => "overflow",
+            RejectReason::Flag => "flag",
         }
     }
 }
@@ -72,6 +76,7 @@ impl From<&MessageError> for RejectReason {
             MessageError::ControlKind { .. } => RejectReason::ControlKind,
             MessageError::Action(_) => RejectReason::Action,
             MessageError::Takers { .. } => RejectReason::Takers,
+            MessageError::Flag { .. } => RejectReason::Flag,
         }
     }
 }

@@ -240,6 +240,11 @@ impl<W: Write> EpisodeWriter<W> {
         Ok(EpisodeWriter { out })
     }
 
+    /// Appends to a log that already has its header (a resumed run).
+    pub fn resume(out: W) -> Self {
+        EpisodeWriter { out }
+    }
+
     pub fn write(&mut self, r: &EpisodeRecord) -> io::Result<()> {
         writeln!(
             self.out,
@@ -280,6 +285,11 @@ impl<W: Write> KwyWriter<W> {
         )?;
         out.flush()?;
         Ok(KwyWriter { out })
+    }
+
+    /// Appends to a log that already has its header (a resumed run).
+    pub fn resume(out: W) -> Self {
+        KwyWriter { out }
     }
 
     pub fn write(&mut self, r: &EpisodeRecord) -> io::Result<()> {
@@ -375,7 +385,7 @@ pub struct EndCounts {
 }
 
 /// Running episode statistics of a run whose length is known in advance.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct EpisodeStats {
     total_cycles: u64,
     episodes: u64,

@@ -3,6 +3,7 @@
 //! `config.toml` as the server reads it ([`run_file`]), standalone runs with the framework's
 //! takers ([`standalone`]) and `episodes.csv` ([`episodes`]). This half does the I/O.
 
+pub mod checkpoint;
 pub mod episodes;
 pub mod run_file;
 pub mod serve;

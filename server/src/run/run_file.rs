@@ -21,6 +21,9 @@ pub struct ServerRunFile {
     pub observation: ObservationMode,
     pub world: WorldConfig,
     pub runtime: RuntimeConfig,
+    /// CRC-32 of the file as read (checkpoints record it).
+    #[serde(skip)]
+    pub config_crc: u32,
 }
 
 impl Default for ServerRunFile {
@@ -36,13 +39,20 @@ impl Default for ServerRunFile {
             observation: world.observation,
             world,
             runtime: RuntimeConfig::default(),
+            config_crc: 0,
         }
     }
 }
 
 impl ServerRunFile {
     pub fn load(path: &Path) -> Result<ServerRunFile, RunFileError> {
-        load_run_file(path)
+        let mut file: ServerRunFile = load_run_file(path)?;
+        file.config_crc =
+            aarl_protocol::checkpoint::config_crc32(path).map_err(|source| RunFileError::Read {
+                path: path.display().to_string(),
+                source,
+            })?;
+        Ok(file)
     }
 
     /// The world of this run: the `[world]` table with the top-level keys applied (they are
@@ -83,6 +93,9 @@ impl ServerRunFile {
             out,
             stop,
             trace: None,
+            checkpoint_every: self.runtime.checkpoint_every(),
+            config_crc: self.config_crc,
+            resume: None,
         }
     }
 }

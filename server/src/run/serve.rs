@@ -3,6 +3,7 @@
 //! `aarl-server` process over iceoryx2 ([`serve`]), by the launcher's in-process transport and
 //! by standalone runs; a new transport is a new [`TakerLink`], nothing else.
 
+use crate::run::checkpoint::{Checkpointer, ServerCheckpoint};
 use crate::run::episodes::{
     EpisodeStats, EpisodeWriter, KwyWriter, TraceWriter, write_json_atomic,
 };
@@ -11,6 +12,7 @@ use crate::run::session::{self, SessionError, SessionOptions, SessionReport, Tak
 use crate::run::shm_link::ShmLink;
 use crate::{ConfigError, TakerControl, World, WorldConfig};
 use aarl_protocol::RunFileError;
+use aarl_protocol::checkpoint::{CheckpointEvery, CheckpointFileError};
 use aarl_protocol::shm::{
     Domain, HandshakeError, OpenError, ServerPorts, StatsRecord, WaitStrategy, ipc,
 };
@@ -50,6 +52,10 @@ pub enum ServeError {
         path: PathBuf,
         source: std::io::Error,
     },
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointFileError),
+    #[error("cannot resume: {0}")]
+    Resume(String),
 }
 
 impl ServeError {
@@ -72,6 +78,13 @@ pub struct ServeSetup<'a> {
     pub stop: &'a AtomicBool,
     /// Where to write a cycle-by-cycle trace, if anywhere.
     pub trace: Option<&'a Path>,
+    /// When to checkpoint ([`CheckpointEvery::Never`] for standalone runs).
+    pub checkpoint_every: CheckpointEvery,
+    /// CRC-32 of the run's `config.toml`, recorded in every checkpoint.
+    pub config_crc: u32,
+    /// Go on from this checkpoint instead of starting afresh: the world, the counters and the
+    /// episode logs (cut back to where the checkpoint had them) continue from there.
+    pub resume: Option<&'a ServerCheckpoint>,
 }
 
 /// What a served run produced besides `episodes.csv`.
@@ -89,53 +102,142 @@ pub fn serve_session(
     link: Option<&mut dyn TakerLink>,
 ) -> Result<Served, ServeError> {
     setup.world.validate()?;
-    let mut world = World::new(setup.world, setup.seed)?;
-    // Each output file: created, then its header written; an error names the file.
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| ServeError::Io { path, source }
-    };
-    let create = |path: &Path| {
-        std::fs::File::create(path)
-            .map(BufWriter::new)
-            .map_err(io(path))
-    };
     let (csv_path, kwy_path) = (
         setup.out.join("episodes.csv"),
         setup.out.join("episodes.kwy"),
     );
-    let csv = EpisodeWriter::new(create(&csv_path)?).map_err(io(&csv_path))?;
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| ServeError::Io { path, source }
+    };
     let (keepers, takers) = (setup.world.takers + 1, setup.world.takers);
-    let kwy = KwyWriter::new(create(&kwy_path)?, keepers, takers, setup.world.field)
-        .map_err(io(&kwy_path))?;
+    let (mut world, csv, kwy, mut episodes, prior) = match setup.resume {
+        None => {
+            // Each output file: created, then its header written; an error names the file.
+            let create = |path: &Path| {
+                std::fs::File::create(path)
+                    .map(BufWriter::new)
+                    .map_err(io(path))
+            };
+            let csv = EpisodeWriter::new(create(&csv_path)?).map_err(io(&csv_path))?;
+            let kwy = KwyWriter::new(create(&kwy_path)?, keepers, takers, setup.world.field)
+                .map_err(io(&kwy_path))?;
+            let world = World::new(setup.world, setup.seed)?;
+            (
+                world,
+                csv,
+                kwy,
+                EpisodeStats::new(setup.cycles),
+                SessionReport::default(),
+            )
+        }
+        Some(c) => {
+            if c.config_crc != setup.config_crc {
+                return Err(ServeError::Resume(
+                    "config.toml changed since the checkpoint was taken".into(),
+                ));
+            }
+            let mut world = c.world.clone();
+            world.set_run_id(setup.world.run_id);
+            if world.config() != setup.world {
+                return Err(ServeError::Resume(
+                    "the checkpoint's world is not this run's".into(),
+                ));
+            }
+            let csv = EpisodeWriter::resume(cut_back(&csv_path, c.csv_len, Some(c.csv_crc))?);
+            let kwy = KwyWriter::resume(cut_back(&kwy_path, c.kwy_len, None)?);
+            (world, csv, kwy, c.episodes, c.report)
+        }
+    };
     let trace = match setup.trace {
-        Some(path) => Some(TraceWriter::new(create(path)?, keepers, takers).map_err(io(path))?),
+        Some(path) => {
+            let file = std::fs::File::create(path).map_err(io(path))?;
+            Some(TraceWriter::new(BufWriter::new(file), keepers, takers).map_err(io(path))?)
+        }
         None => None,
     };
     let mut writer = ((csv, kwy), trace);
-    let mut episodes = EpisodeStats::new(setup.cycles);
     let opts = SessionOptions {
         cycles: setup.cycles,
         realtime: setup.realtime,
         stop: setup.stop,
+        prior,
     };
-    let session = session::run(&mut world, link, &mut writer, &mut episodes, opts)?;
+    let mut checkpoints = Checkpointer::new(
+        setup.out,
+        setup.checkpoint_every,
+        setup.config_crc,
+        episodes.episodes(),
+    );
+    if let Some(c) = setup.resume {
+        checkpoints.resumed_from(c.cycle());
+    }
+    let session = session::run(
+        &mut world,
+        link,
+        &mut writer,
+        &mut episodes,
+        opts,
+        Some(&mut checkpoints),
+    )?;
     Ok(Served { session, episodes })
+}
+
+/// Opens an episode log to append to after cutting it back to the `len` bytes a checkpoint
+/// had (whatever a crashed run wrote after it goes), checking that those bytes are the ones
+/// the checkpoint saw when it recorded their CRC.
+fn cut_back(
+    path: &Path,
+    len: u64,
+    crc: Option<u32>,
+) -> Result<BufWriter<std::fs::File>, ServeError> {
+    use std::io::{Seek, SeekFrom};
+    let io = |source| ServeError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    if let Some(crc) = crc
+        && aarl_protocol::checkpoint::prefix_crc32(path, len).map_err(io)? != crc
+    {
+        return Err(ServeError::Resume(format!(
+            "{} changed before the checkpoint's end ({len} bytes)",
+            path.display()
+        )));
+    }
+    let mut file = std::fs::OpenOptions::new()
+        .write(true)
+        .open(path)
+        .map_err(io)?;
+    if file.metadata().map_err(io)?.len() < len {
+        return Err(ServeError::Resume(format!(
+            "{} is shorter than at the checkpoint ({len} bytes)",
+            path.display()
+        )));
+    }
+    file.set_len(len).map_err(io)?;
+    file.seek(SeekFrom::Start(len)).map_err(io)?;
+    Ok(BufWriter::new(file))
 }
 
 /// The `aarl-server` process of `aarl run --transport shm`: the run's `config.toml` in, the
 /// takers over iceoryx2, `episodes.csv` and the server's counters (`logs/server-stats.json`)
-/// out. Returns when the run is over (or `stop` was raised).
+/// out; with `resume`, it goes on from the checkpoint taken at that cycle. Returns when the
+/// run is over (or `stop` was raised).
 pub fn serve(
     config: &Path,
     run_id: u64,
     out: &Path,
     stop: &Arc<AtomicBool>,
+    resume: Option<u64>,
 ) -> Result<ServerStats, ServeError> {
     let file = ServerRunFile::load(config)?;
     let world = file.world_config(run_id);
     world.validate()?;
-    let setup = file.setup(&world, out, stop);
+    let resumed = resume
+        .map(|cycle| ServerCheckpoint::load(out, cycle))
+        .transpose()?;
+    let mut setup = file.setup(&world, out, stop);
+    setup.resume = resumed.as_ref();
     let (session, exchange) = if world.taker_control == TakerControl::Keepaway {
         (serve_session(&setup, None)?.session, None)
     } else {
@@ -145,10 +247,14 @@ pub fn serve(
         ports.abort_on(Arc::clone(stop));
         tracing::info!(takers = world.takers, "waiting for the takers");
         ports.wait_for_takers(file.runtime.handshake_timeout())?;
-        tracing::info!("all takers connected; running {} cycles", setup.cycles);
+        tracing::info!("all takers connected; running to cycle {}", setup.cycles);
         let mut link = ShmLink::new(ports, file.runtime.message_timeout());
         let served = serve_session(&setup, Some(&mut link))?;
-        (served.session, Some(link.ports().stats().to_record()))
+        let mut exchange = link.ports().stats().clone();
+        if let Some(prior) = resumed.as_ref().and_then(|c| c.exchange.as_ref()) {
+            exchange.merge(&aarl_protocol::shm::ExchangeStats::from_record(prior));
+        }
+        (served.session, Some(exchange.to_record()))
     };
     let server_stats = ServerStats { session, exchange };
     let path = stats_path(out);

@@ -3,9 +3,11 @@
 //! episodes. The takers sit behind [`TakerLink`], so the same loop runs over iceoryx2 shared
 //! memory and over the in-process transport, which is why both write the same `episodes.csv`.
 
+use crate::run::checkpoint::Checkpointer;
 use crate::run::episodes::{EpisodeSink, EpisodeStats};
 use crate::sim::world::World;
 use crate::{ActionError, TakerControl};
+use aarl_protocol::shm::StatsRecord;
 use aarl_protocol::{ActionMsg, MAX_TAKERS, Observation};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -31,17 +33,24 @@ pub trait TakerLink {
 
     /// Tells the takers the run is over.
     fn finish(&mut self) -> Result<(), LinkError>;
+
+    /// The link's transport counters so far, for a checkpoint (`None`: it keeps none).
+    fn exchange_record(&self) -> Option<StatsRecord> {
+        None
+    }
 }
 
 /// How long a run goes and how it is paced.
 #[derive(Debug, Clone, Copy)]
 pub struct SessionOptions<'a> {
-    /// Total cycles to simulate.
+    /// The run ends when the world reaches this cycle (a resumed world starts part-way).
     pub cycles: u64,
     /// Pace the run at 100 ms per cycle instead of lock-step.
     pub realtime: bool,
     /// Set by a signal handler: the run stops at the next cycle boundary.
     pub stop: &'a AtomicBool,
+    /// The counters the run had at its checkpoint when it is resumed (else all 0).
+    pub prior: SessionReport,
 }
 
 /// What the server counted during a run.
@@ -75,13 +84,16 @@ pub enum SessionError {
 }
 
 /// Runs the session; episodes are appended to `episodes` (flushed per row) and counted in
-/// `stats` as they end, so whatever happens later, finished episodes are on disk.
+/// `stats` as they end, so whatever happens later, finished episodes are on disk. With
+/// `checkpoints`, a decision cycle it finds due is saved (server half here, the takers' halves
+/// by the takers on the flagged observation) before the takers see it.
 pub fn run(
     world: &mut World,
     mut link: Option<&mut dyn TakerLink>,
     episodes: &mut dyn EpisodeSink,
     stats: &mut EpisodeStats,
     opts: SessionOptions<'_>,
+    mut checkpoints: Option<&mut Checkpointer>,
 ) -> Result<SessionReport, SessionError> {
     let n = world.n();
     let external = world.config().taker_control == TakerControl::Learning;
@@ -90,19 +102,43 @@ pub fn run(
     }
     let mut observations = [Observation::default(); MAX_TAKERS];
     let mut actions: [Option<ActionMsg>; MAX_TAKERS] = [None; MAX_TAKERS];
-    let mut report = SessionReport::default();
+    let mut report = SessionReport {
+        interrupted: false,
+        ..opts.prior
+    };
     let start = Instant::now();
     let first_cycle = world.cycle();
-    while world.cycle() - first_cycle < opts.cycles {
+    while world.cycle() < opts.cycles {
         if opts.stop.load(Ordering::Relaxed) {
             report.interrupted = true;
             break;
         }
         let done = world.cycle() - first_cycle;
+        let checkpoint = world.decision_due()
+            && match checkpoints.as_deref_mut() {
+                Some(c) if c.due(stats) => {
+                    let now = SessionReport {
+                        cycles: world.cycle(),
+                        wall_seconds: opts.prior.wall_seconds + start.elapsed().as_secs_f64(),
+                        ..report
+                    };
+                    let exchange = link.as_deref().and_then(|l| l.exchange_record());
+                    match c.save(world, &now, stats, exchange) {
+                        Ok(()) => true,
+                        // A run is worth more than its checkpoint: go on without this one.
+                        Err(e) => {
+                            tracing::warn!("checkpoint at cycle {} failed: {e}", world.cycle());
+                            false
+                        }
+                    }
+                }
+                _ => false,
+            };
         if external && world.decision_due() {
             let cycle = world.cycle();
             for (i, obs) in observations[..n].iter_mut().enumerate() {
                 world.observe(i, obs);
+                obs.checkpoint = u8::from(checkpoint);
             }
             actions[..n].fill(None);
             let deadline = opts.realtime.then(|| start + CYCLE * (done as u32 + 1));
@@ -157,8 +193,8 @@ pub fn run(
             }
         }
     }
-    report.cycles = world.cycle() - first_cycle;
-    report.wall_seconds = start.elapsed().as_secs_f64();
+    report.cycles = world.cycle();
+    report.wall_seconds = opts.prior.wall_seconds + start.elapsed().as_secs_f64();
     if let Some(link) = link {
         // A link that cannot say goodbye is not worth failing a finished run for: the takers
         // also stop when their own bounded waits run out.
@@ -227,8 +263,17 @@ mod tests {
             cycles,
             realtime: false,
             stop: &stop,
+            prior: SessionReport::default(),
         };
-        let report = run(&mut world, Some(&mut link), &mut csv, &mut stats, opts).unwrap();
+        let report = run(
+            &mut world,
+            Some(&mut link),
+            &mut csv,
+            &mut stats,
+            opts,
+            None,
+        )
+        .unwrap();
         (report, csv.into_inner(), link.calls)
     }
 
@@ -267,8 +312,17 @@ mod tests {
             cycles: 100,
             realtime: false,
             stop: &stop,
+            prior: SessionReport::default(),
         };
-        let report = run(&mut world, Some(&mut link), &mut csv, &mut stats, opts).unwrap();
+        let report = run(
+            &mut world,
+            Some(&mut link),
+            &mut csv,
+            &mut stats,
+            opts,
+            None,
+        )
+        .unwrap();
         assert!(report.interrupted);
         assert_eq!(report.cycles, 0);
     }
@@ -283,9 +337,10 @@ mod tests {
             cycles: 10,
             realtime: false,
             stop: &stop,
+            prior: SessionReport::default(),
         };
         assert!(matches!(
-            run(&mut world, None, &mut csv, &mut stats, opts),
+            run(&mut world, None, &mut csv, &mut stats, opts, None),
             Err(SessionError::NoLink)
         ));
     }

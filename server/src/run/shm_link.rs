@@ -65,4 +65,8 @@ impl<S: Service> TakerLink for ShmLink<S> {
         self.ports.stop()?;
         Ok(())
     }
+
+    fn exchange_record(&self) -> Option<aarl_protocol::shm::StatsRecord> {
+        Some(self.ports.stats().to_record())
+    }
 }

@@ -94,6 +94,9 @@ pub fn run(opts: &StandaloneOptions) -> Result<Summary, StandaloneError> {
         out: &opts.out,
         stop: &never,
         trace: opts.trace.as_deref(),
+        checkpoint_every: aarl_protocol::checkpoint::CheckpointEvery::Never,
+        config_crc: 0,
+        resume: None,
     };
     let served = serve_session(&setup, None)?;
     let (stats, wall) = (served.episodes, served.session.wall_seconds);

@@ -269,7 +269,8 @@ impl World {
         } else {
             0
         };
-        out._pad = [0; 6];
+        out.checkpoint = 0;
+        out._pad = [0; 5];
         out.episode_cycle = self.episode_cycle();
         let observer = match self.config.observation {
             ObservationMode::Exact => None,
