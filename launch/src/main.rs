@@ -8,6 +8,8 @@ mod compare;
 mod experiment;
 mod explain;
 mod grounded;
+mod progress;
+mod replay;
 mod run;
 
 #[derive(Debug, Parser)]
@@ -34,6 +36,9 @@ enum Command {
     /// Episode durations of runs against a reference log (keepaway .kwy or episodes.csv):
     /// statistics, Kolmogorov–Smirnov tests and a CDF plot.
     Compare(compare::CompareArgs),
+    /// A self-contained HTML replay of a recorded episode, with the argumentation behind each
+    /// decision.
+    Replay(replay::ReplayArgs),
 }
 
 fn main() -> ExitCode {
@@ -45,6 +50,7 @@ fn main() -> ExitCode {
         Command::Grounded(args) => grounded::main(args),
         Command::Experiment(args) => experiment::main(args),
         Command::Compare(args) => compare::main(args),
+        Command::Replay(args) => replay::main(args),
     };
     match result {
         Ok(code) => code,

@@ -53,6 +53,10 @@ struct Cli {
     /// Also write a cycle-by-cycle trace (the format of the reference rcssserver trace) here.
     #[arg(long)]
     trace: Option<PathBuf>,
+    /// Record episodes for `aarl replay`: all, last:K, every:K or A-B (episode numbers as in
+    /// episodes.csv).
+    #[arg(long, value_name = "SELECTION")]
+    record: Option<aarl_server::run::replay::RecordSelection>,
     /// Episode time limit in cycles (none by default).
     #[arg(long)]
     timeout: Option<u64>,
@@ -162,6 +166,7 @@ fn main() -> ExitCode {
         intercept: cli.intercept,
         perception: cli.perception,
         trace: cli.trace,
+        record: cli.record,
         episode_timeout: cli.timeout,
     };
     match standalone::run(&opts) {

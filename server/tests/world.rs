@@ -110,6 +110,7 @@ fn standalone_csv(seed: u64, dir: &std::path::Path) -> Vec<u8> {
         perception: aarl_server::sim::config::Perception::Framework,
         trace: Some(dir.join("trace.csv")),
         episode_timeout: None,
+        record: None,
     };
     let summary = standalone::run(&opts).unwrap();
     assert_eq!(summary.cycles, 9000);

@@ -80,11 +80,23 @@ pub struct Explanation {
 }
 
 impl Explanation {
+    /// The decision of takers that all see `scene` (the exact state).
     pub fn new(scene: &Scene, set: &ArgumentSet) -> Result<Explanation, EngineError> {
-        let n = scene.n();
+        Explanation::exchanged(&vec![*scene; scene.n()], set)
+    }
+
+    /// The decision of takers that exchange their arguments, taker `t` seeing `views[t]`: each
+    /// contributes the arguments applicable in its own view, and all build the same SCAF from
+    /// their union. The keeper order is the first taker's.
+    pub fn exchanged(views: &[Scene], set: &ArgumentSet) -> Result<Explanation, EngineError> {
+        let n = views.len();
         let mut engine = Engine::new(set, n)?;
-        let f = Features::new(scene);
-        let per_taker: Vec<_> = (0..n).map(|t| engine.applicable(&f, t)).collect();
+        let per_taker: Vec<_> = views
+            .iter()
+            .enumerate()
+            .map(|(t, v)| engine.applicable(&Features::new(v), t))
+            .collect();
+        let f = Features::new(&views[0]);
         let union = per_taker
             .iter()
             .fold(bitset::EMPTY, |acc, b| bitset::or(&acc, b));

@@ -5,7 +5,7 @@
 use super::plan::{Plan, RunSpec};
 use super::results::{self, EPISODES, SUMMARY};
 use super::stats::CYCLES_PER_HOUR;
-use indicatif::{ProgressBar, ProgressState, ProgressStyle};
+use indicatif::ProgressBar;
 use std::ffi::OsString;
 use std::fmt::Write as _;
 use std::fs::File;
@@ -205,7 +205,7 @@ pub fn run_all(
 ) -> Vec<Outcome> {
     let abort = AtomicBool::new(false);
     let total_runs = jobs.len() + resumed;
-    let bar = progress_bar(jobs.iter().map(|j| j.cycles).sum());
+    let bar = crate::progress::bar(jobs.iter().map(|j| j.cycles).sum());
     let next = AtomicUsize::new(0);
     let finished = AtomicUsize::new(0);
     let failed = AtomicUsize::new(0);
@@ -337,25 +337,6 @@ pub fn run_all(
 
 fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
     m.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
-}
-
-fn progress_bar(total_cycles: u64) -> ProgressBar {
-    let style = ProgressStyle::with_template(
-        "{elapsed_precise} [{wide_bar:.cyan/blue}] {msg} · {hours} simulated h · ETA {eta}",
-    )
-    .expect("the template is valid")
-    .with_key("hours", |s: &ProgressState, w: &mut dyn std::fmt::Write| {
-        let _ = write!(
-            w,
-            "{:.1}/{:.1}",
-            s.pos() as f64 / CYCLES_PER_HOUR,
-            s.len().unwrap_or(0) as f64 / CYCLES_PER_HOUR
-        );
-    })
-    .progress_chars("=> ");
-    let bar = ProgressBar::new(total_cycles).with_style(style);
-    bar.enable_steady_tick(Duration::from_millis(500));
-    bar
 }
 
 /// A line above the bar, or on stderr when there is no bar (not a terminal).

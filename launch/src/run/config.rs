@@ -5,6 +5,7 @@
 use aarl_agent::learning::shaping::ShapingConfig;
 use aarl_agent::{Exchange, LearnerConfig, Strategy};
 use aarl_protocol::RuntimeConfig;
+use aarl_server::run::replay::RecordSelection;
 use aarl_server::{ObservationMode, TakerControl, WorldConfig};
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
@@ -52,6 +53,9 @@ pub struct RunConfig {
     /// Overrides the argument set's c of Eq. 1.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub c: Option<f64>,
+    /// Episodes recorded for `aarl replay` (`all`, `last:K`, `every:K`, `A-B`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub record: Option<RecordSelection>,
     pub world: WorldConfig,
     pub learner: LearnerConfig,
     pub shaping: ShapingConfig,
@@ -73,6 +77,7 @@ impl Default for RunConfig {
             field: world.field,
             args: None,
             c: None,
+            record: None,
             world,
             learner: LearnerConfig::default(),
             shaping: ShapingConfig::default(),

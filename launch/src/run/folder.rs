@@ -17,6 +17,7 @@ pub const RUN_FILES: &[&str] = &[
     "summary.json",
     "logs",
     aarl_protocol::checkpoint::DIR,
+    aarl_server::run::replay::DIR,
 ];
 /// The lock file (kept after the run: removing it could race a run that is taking it).
 pub const LOCK: &str = ".lock";
@@ -139,10 +140,18 @@ enum Use {
     Resume,
 }
 
-/// A process other than this one started with `--out` naming `folder`.
+/// An aarl process other than this one started with `--out` naming `folder`. Only aarl's own
+/// programs count: a wrapper such as `time` or `timeout` repeats its child's arguments.
 fn process_writing_to(folder: &Path) -> Option<u32> {
     let want: PathBuf = folder.canonicalize().ok()?;
     aarl_protocol::procfs::processes().find_map(|(pid, args)| {
+        let program = args
+            .first()
+            .map(|a| Path::new(std::ffi::OsStr::from_bytes(a)))?;
+        let name = program.file_name()?.to_str()?;
+        if !["aarl", "aarl-server", "aarl-taker"].contains(&name) {
+            return None;
+        }
         let cwd = std::fs::read_link(format!("/proc/{pid}/cwd")).ok()?;
         args.windows(2)
             .filter(|w| w[0] == b"--out")

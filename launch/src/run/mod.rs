@@ -22,6 +22,7 @@ use aarl_protocol::shm::{
 use aarl_server::ObservationMode;
 use aarl_server::run::checkpoint::ServerCheckpoint;
 use aarl_server::run::episodes::write_json_atomic;
+use aarl_server::run::replay::RecordSelection;
 use aarl_server::run::run_file::ServerRunFile;
 use aarl_server::run::serve::{self, ServerStats, serve_session};
 use aarl_server::run::session;
@@ -77,6 +78,13 @@ pub struct RunArgs {
     /// Start afresh in a folder that holds an earlier run: its files are removed first.
     #[arg(long)]
     pub force: bool,
+    /// Record episodes for `aarl replay` into RUN/replay/: all (the default when the flag has
+    /// no value), last:K, every:K or A-B (episode numbers as in episodes.csv).
+    #[arg(long, value_name = "SELECTION", num_args = 0..=1, default_missing_value = "all")]
+    pub record: Option<RecordSelection>,
+    /// Print only the final line (no progress bar).
+    #[arg(long)]
+    pub quiet: bool,
     /// Checkpoint every K finished episodes [default: every 60 s of wall time].
     #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
     pub checkpoint_every: Option<u64>,
@@ -88,7 +96,7 @@ pub struct RunArgs {
         value_name = "RUN",
         conflicts_with_all = [
             "takers", "strategy", "hours", "seed", "transport", "exchange", "observation",
-            "realtime", "field", "args", "config", "out", "force", "checkpoint_every",
+            "realtime", "field", "args", "config", "out", "force", "checkpoint_every", "record",
         ]
     )]
     pub resume: Option<PathBuf>,
@@ -139,6 +147,9 @@ impl RunArgs {
         if let Some(k) = self.checkpoint_every {
             c.runtime.checkpoint_episodes = k;
         }
+        if self.record.is_some() {
+            c.record = self.record;
+        }
         c.resolve()?;
         Ok(c)
     }
@@ -146,7 +157,7 @@ impl RunArgs {
 
 pub fn main(args: RunArgs) -> anyhow::Result<ExitCode> {
     if let Some(run) = &args.resume {
-        return resume::main(run);
+        return resume::main(run, args.quiet);
     }
     let config = match args.resolve() {
         Ok(c) => c,
@@ -168,7 +179,10 @@ pub fn main(args: RunArgs) -> anyhow::Result<ExitCode> {
         aarl_protocol::process::stop_flag().context("installing the signal handler")?;
     // Started by `aarl experiment`: end with it.
     aarl_protocol::process::follow_launcher()?;
-    let outcome = execute(&config, &out, &interrupted)?;
+    let outcome = {
+        let _progress = crate::progress::RunProgress::start(&out, config.cycles(), args.quiet);
+        execute(&config, &out, &interrupted)?
+    };
     Ok(report(&config, &out, outcome))
 }
 

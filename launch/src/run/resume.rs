@@ -17,7 +17,7 @@ use anyhow::Context;
 use std::path::Path;
 use std::process::ExitCode;
 
-pub fn main(run: &Path) -> anyhow::Result<ExitCode> {
+pub fn main(run: &Path, quiet: bool) -> anyhow::Result<ExitCode> {
     let config_path = run.join("config.toml");
     let config = match load_config(&config_path) {
         Ok(c) => c,
@@ -44,7 +44,9 @@ pub fn main(run: &Path) -> anyhow::Result<ExitCode> {
     let interrupted =
         aarl_protocol::process::stop_flag().context("installing the signal handler")?;
     aarl_protocol::process::follow_launcher()?;
-    let outcome = match newest_complete(run, &config)? {
+    let chosen = newest_complete(run, &config)?;
+    let _progress = crate::progress::RunProgress::start(run, config.cycles(), quiet);
+    let outcome = match chosen {
         Some(cycle) => {
             eprintln!(
                 "aarl run: resuming {} from its checkpoint at cycle {cycle} ({:.2} of {:.2} \

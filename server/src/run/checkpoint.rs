@@ -195,6 +195,7 @@ mod tests {
             checkpoint_every: CheckpointEvery::Episodes(5),
             config_crc: 42,
             resume,
+            record: None,
         }
     }
 

@@ -3,7 +3,7 @@
 //! `summary.json` fields that apply to a run of the server on its own.
 
 use crate::sim::world::{EpisodeRecord, World};
-use aarl_protocol::EndReason;
+use aarl_protocol::{ActionMsg, EndReason, Observation};
 use aarl_protocol::{MAX_KEEPERS, MAX_TAKERS};
 use serde::{Deserialize, Serialize};
 use std::io::{self, Write};
@@ -109,6 +109,14 @@ pub fn parse_episodes(bytes: &[u8], file: &str) -> Result<Vec<EpisodeRecord>, Re
 pub trait EpisodeSink {
     fn record(&mut self, r: &EpisodeRecord) -> io::Result<()>;
 
+    /// Called once before the first cycle with the world as the run starts (or resumes).
+    fn begin(&mut self, _world: &World) -> io::Result<()> {
+        Ok(())
+    }
+
+    /// Called at every decision with what the takers were sent and what they answered.
+    fn decision(&mut self, _observations: &[Observation], _actions: &[Option<ActionMsg>]) {}
+
     /// Called after every cycle with the world as it now is.
     fn cycle(&mut self, _world: &World) -> io::Result<()> {
         Ok(())
@@ -134,6 +142,16 @@ impl<A: EpisodeSink, B: EpisodeSink> EpisodeSink for (A, B) {
         self.1.record(r)
     }
 
+    fn begin(&mut self, world: &World) -> io::Result<()> {
+        self.0.begin(world)?;
+        self.1.begin(world)
+    }
+
+    fn decision(&mut self, observations: &[Observation], actions: &[Option<ActionMsg>]) {
+        self.0.decision(observations, actions);
+        self.1.decision(observations, actions);
+    }
+
     fn cycle(&mut self, world: &World) -> io::Result<()> {
         self.0.cycle(world)?;
         self.1.cycle(world)
@@ -144,6 +162,16 @@ impl<A: EpisodeSink, B: EpisodeSink> EpisodeSink for (A, B) {
 impl<S: EpisodeSink> EpisodeSink for Option<S> {
     fn record(&mut self, r: &EpisodeRecord) -> io::Result<()> {
         self.as_mut().map_or(Ok(()), |s| s.record(r))
+    }
+
+    fn begin(&mut self, world: &World) -> io::Result<()> {
+        self.as_mut().map_or(Ok(()), |s| s.begin(world))
+    }
+
+    fn decision(&mut self, observations: &[Observation], actions: &[Option<ActionMsg>]) {
+        if let Some(s) = self {
+            s.decision(observations, actions);
+        }
     }
 
     fn cycle(&mut self, world: &World) -> io::Result<()> {

@@ -5,6 +5,7 @@
 
 pub mod checkpoint;
 pub mod episodes;
+pub mod replay;
 pub mod run_file;
 pub mod serve;
 pub mod session;

@@ -21,6 +21,8 @@ pub struct ServerRunFile {
     pub observation: ObservationMode,
     pub world: WorldConfig,
     pub runtime: RuntimeConfig,
+    /// Episodes to record for replay.
+    pub record: Option<crate::run::replay::RecordSelection>,
     /// CRC-32 of the file as read (checkpoints record it).
     #[serde(skip)]
     pub config_crc: u32,
@@ -39,6 +41,7 @@ impl Default for ServerRunFile {
             observation: world.observation,
             world,
             runtime: RuntimeConfig::default(),
+            record: None,
             config_crc: 0,
         }
     }
@@ -96,6 +99,7 @@ impl ServerRunFile {
             checkpoint_every: self.runtime.checkpoint_every(),
             config_crc: self.config_crc,
             resume: None,
+            record: self.record,
         }
     }
 }

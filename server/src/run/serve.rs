@@ -7,6 +7,7 @@ use crate::run::checkpoint::{Checkpointer, ServerCheckpoint};
 use crate::run::episodes::{
     EpisodeStats, EpisodeWriter, KwyWriter, TraceWriter, write_json_atomic,
 };
+use crate::run::replay::{RecordSelection, Recorder};
 use crate::run::run_file::ServerRunFile;
 use crate::run::session::{self, SessionError, SessionOptions, SessionReport, TakerLink};
 use crate::run::shm_link::ShmLink;
@@ -85,6 +86,8 @@ pub struct ServeSetup<'a> {
     /// Go on from this checkpoint instead of starting afresh: the world, the counters and the
     /// episode logs (cut back to where the checkpoint had them) continue from there.
     pub resume: Option<&'a ServerCheckpoint>,
+    /// Record these episodes for replay into `out/replay/`.
+    pub record: Option<RecordSelection>,
 }
 
 /// What a served run produced besides `episodes.csv`.
@@ -156,7 +159,14 @@ pub fn serve_session(
         }
         None => None,
     };
-    let mut writer = ((csv, kwy), trace);
+    let recorder = match setup.record {
+        Some(selection) => {
+            let dir = setup.out.join(crate::run::replay::DIR);
+            Some(Recorder::new(setup.out, selection, &world).map_err(io(&dir))?)
+        }
+        None => None,
+    };
+    let mut writer = (((csv, kwy), trace), recorder);
     let opts = SessionOptions {
         cycles: setup.cycles,
         realtime: setup.realtime,

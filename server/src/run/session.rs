@@ -108,6 +108,7 @@ pub fn run(
     };
     let start = Instant::now();
     let first_cycle = world.cycle();
+    episodes.begin(world)?;
     while world.cycle() < opts.cycles {
         if opts.stop.load(Ordering::Relaxed) {
             report.interrupted = true;
@@ -179,6 +180,7 @@ pub fn run(
             if disagree {
                 report.agreement_violations += 1;
             }
+            episodes.decision(&observations[..n], &actions[..n]);
         }
         if let Some(record) = world.step() {
             stats.add(&record);

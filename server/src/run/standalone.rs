@@ -25,6 +25,8 @@ pub struct StandaloneOptions {
     pub episode_timeout: Option<u64>,
     /// Write a cycle-by-cycle trace here (the reference trace's format).
     pub trace: Option<PathBuf>,
+    /// Record these episodes for replay (`out/replay/`).
+    pub record: Option<crate::run::replay::RecordSelection>,
 }
 
 impl StandaloneOptions {
@@ -97,6 +99,7 @@ pub fn run(opts: &StandaloneOptions) -> Result<Summary, StandaloneError> {
         checkpoint_every: aarl_protocol::checkpoint::CheckpointEvery::Never,
         config_crc: 0,
         resume: None,
+        record: opts.record,
     };
     let served = serve_session(&setup, None)?;
     let (stats, wall) = (served.episodes, served.session.wall_seconds);
