@@ -160,6 +160,9 @@ struct Page<'a> {
     decisions: Vec<PageDecision>,
     /// Other recorded episodes: number, seconds, end reason.
     episodes: Vec<(u64, f64, &'a str)>,
+    /// Decisions where a recomputed grounded extension is not the one a taker reported (its
+    /// digest); 0 unless the run's argument set changed since.
+    digest_mismatches: usize,
 }
 
 #[derive(Debug, Serialize)]
@@ -197,14 +200,24 @@ pub fn build(args: &ReplayArgs) -> anyhow::Result<String> {
     let n = episode.n();
     let per_taker = run.taker_file.exchange == Exchange::Local;
     let mut decisions = Vec::with_capacity(episode.decision_cycles.len());
+    let mut mismatches = 0;
     for (d, &cycle) in episode.decision_cycles.iter().enumerate() {
-        let explanations = if per_taker {
+        let explanations: Vec<Explanation> = if per_taker {
             (0..n)
                 .map(|t| run.explain(&episode, d, t))
                 .collect::<anyhow::Result<_>>()?
         } else {
             vec![run.explain(&episode, d, 0)?]
         };
+        // What the takers reported is the check that the page shows what they computed.
+        if run.taker_file.strategy.uses_arguments() {
+            let differs = (0..n).any(|t| {
+                let e = &explanations[t.min(explanations.len() - 1)];
+                let [code, _] = episode.actions[d * n + t];
+                code != u32::MAX && e.digest != episode.digests[d * n + t]
+            });
+            mismatches += usize::from(differs);
+        }
         let chosen = (0..n)
             .map(|t| {
                 let [code, keeper] = episode.actions[d * n + t];
@@ -242,7 +255,14 @@ pub fn build(args: &ReplayArgs) -> anyhow::Result<String> {
             .iter()
             .map(|(k, d, r)| (*k, *d as f64 / 10.0, r.as_str()))
             .collect(),
+        digest_mismatches: mismatches,
     };
+    if mismatches > 0 {
+        eprintln!(
+            "aarl replay: warning: at {mismatches} decision(s) the recomputed grounded extension \
+             differs from the one the takers reported (was the argument set changed?)"
+        );
+    }
     // `</` would end the script element the data sits in.
     let json = serde_json::to_string(&page)?.replace("</", "<\\/");
     anyhow::ensure!(

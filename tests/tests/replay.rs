@@ -256,6 +256,11 @@ fn the_replay_page_loads_in_a_browser_and_shows_what_was_recorded() {
         LIMIT,
     );
     assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        !text(&out.stderr).contains("differs"),
+        "the recomputed argumentation is what the takers computed: {}",
+        text(&out.stderr)
+    );
     assert_eq!(text(&out.stdout).trim(), page.to_str().unwrap());
     let html = std::fs::read_to_string(&page).unwrap();
     assert!(
@@ -350,4 +355,61 @@ fn the_replay_page_loads_in_a_browser_and_shows_what_was_recorded() {
         std::fs::metadata(&shot).map(|m| m.len()).unwrap_or(0) > 10_000,
         "no screenshot: {taken}"
     );
+}
+
+/// With quantised observations every taker sees its own view; the page recomputes each
+/// decision from the recorded views and checks it against the digests the takers reported.
+#[test]
+fn replays_of_differing_views_recompute_what_the_takers_computed() {
+    let dir = tempfile::tempdir().unwrap();
+    for exchange in ["arguments", "local"] {
+        let run = dir.path().join(exchange);
+        run_ok(
+            &run,
+            &[
+                "--takers",
+                "3",
+                "--hours",
+                "0.1",
+                "--seed",
+                "6",
+                "--transport",
+                "in-process",
+                "--observation",
+                "quantized",
+                "--exchange",
+                exchange,
+                "--quiet",
+                "--record",
+                "last:2",
+            ],
+        );
+        let ep = &episodes_of(&run)[0];
+        assert_eq!(ep.views_per_decision, 3, "one view per taker");
+        let out = run_aarl(&["replay", run.to_str().unwrap()], LIMIT);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        assert!(
+            !text(&out.stderr).contains("differs"),
+            "{exchange}: {}",
+            text(&out.stderr)
+        );
+        let (k, c) = (ep.episode.to_string(), ep.decision_cycles[1].to_string());
+        for taker in ["1", "3"] {
+            let from = run_aarl(
+                &[
+                    "explain",
+                    "--from",
+                    run.to_str().unwrap(),
+                    "--episode",
+                    &k,
+                    "--cycle",
+                    &c,
+                    "--taker",
+                    taker,
+                ],
+                LIMIT,
+            );
+            assert!(from.status.success(), "{}", text(&from.stderr));
+        }
+    }
 }

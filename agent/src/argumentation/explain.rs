@@ -77,6 +77,10 @@ pub struct Explanation {
     pub grounded: Vec<String>,
     pub recommended: Ordered<String>,
     pub potential: Ordered<Ordered<f64>>,
+    /// [`crate::Decision::digest`] of the grounded extension, as the takers report it in
+    /// their action messages (not part of the printed explanation).
+    #[serde(skip)]
+    pub digest: u64,
 }
 
 impl Explanation {
@@ -141,6 +145,7 @@ impl Explanation {
                     })
                     .collect(),
             ),
+            digest: decision.digest(),
             potential: Ordered(
                 (0..n)
                     .map(|t| {
