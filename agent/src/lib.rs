@@ -12,6 +12,7 @@
 //! decision path.
 
 pub mod argumentation;
+pub mod channel;
 pub mod learning;
 pub mod process;
 pub mod resume;

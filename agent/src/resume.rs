@@ -11,7 +11,7 @@ use aarl_protocol::shm::StatsRecord;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-const MAGIC: &[u8; 8] = b"AARLTKR1";
+const MAGIC: &[u8; 8] = b"AARLTKR2";
 
 #[derive(Debug, Serialize, Deserialize)]
 struct Saved {
@@ -23,6 +23,8 @@ struct Saved {
     exchange: Option<StatsRecord>,
     /// The learner in its own checkpoint format (absent for takers that do not learn).
     learner: Option<Vec<u8>>,
+    /// The imperfect channel's stream and messages in flight (absent without one).
+    channel: Option<crate::channel::Channel>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -67,7 +69,7 @@ impl TakerCheckpointer {
         exchange: Option<StatsRecord>,
     ) -> Result<(), CheckpointFileError> {
         let path = checkpoint::file(&self.run, Writer::Taker(self.me), cycle);
-        let (counters, learner) = taker.state();
+        let (counters, learner, channel) = taker.state();
         let learner = match learner {
             Some(l) => {
                 let mut bytes = Vec::new();
@@ -86,6 +88,7 @@ impl TakerCheckpointer {
             counters,
             exchange,
             learner,
+            channel: channel.cloned(),
         };
         checkpoint::write(&path, MAGIC, &saved)?;
         self.kept = [Some(cycle), self.kept[0]];
@@ -129,7 +132,7 @@ pub fn restore(
         .transpose()
         .map_err(|e| invalid(e.to_string()))?;
     taker
-        .restore(saved.counters, learner)
+        .restore(saved.counters, learner, saved.channel)
         .map_err(|what| invalid(format!("cannot resume this run's taker-{}: {what}", me + 1)))?;
     Ok(saved.exchange)
 }
@@ -154,6 +157,8 @@ mod tests {
             learner: &LearnerConfig::default(),
             shaping: &ShapingConfig::default(),
             seed: taker_seed(5, 0),
+            channel: &crate::channel::ChannelConfig::default(),
+            channel_seed: 0,
         })
         .unwrap()
     }

@@ -2,8 +2,9 @@
 //! the one source of truth for every process of a run; keys that belong to the server or the
 //! launcher are ignored here.
 
+use crate::channel::ExchangeConfig;
 use crate::learning::shaping::ShapingConfig;
-use crate::taker::{Exchange, TakerSetup};
+use crate::taker::TakerSetup;
 use crate::{ArgSetError, ArgumentSet, LearnerConfig, Strategy};
 use aarl_protocol::{RuntimeConfig, load_run_file};
 use serde::Deserialize;
@@ -15,7 +16,8 @@ pub struct TakerRunFile {
     pub takers: usize,
     pub strategy: Strategy,
     pub seed: u64,
-    pub exchange: Exchange,
+    /// The mode and the channel (`exchange = "arguments"`, or an `[exchange]` table).
+    pub exchange: ExchangeConfig,
     /// Argument-set file; the built-in set (the paper's) when absent.
     pub args: Option<PathBuf>,
     /// Overrides the argument set's c (Eq. 1).
@@ -34,7 +36,7 @@ impl Default for TakerRunFile {
             takers: 2,
             strategy: Strategy::default(),
             seed: 0,
-            exchange: Exchange::default(),
+            exchange: ExchangeConfig::default(),
             args: None,
             c: None,
             learner: LearnerConfig::default(),
@@ -88,11 +90,13 @@ impl TakerRunFile {
             me,
             takers: self.takers,
             strategy: self.strategy,
-            exchange: self.exchange,
+            exchange: self.exchange.mode,
             arguments,
             learner: &self.learner,
             shaping: &self.shaping,
             seed: crate::taker::taker_seed(self.seed, me),
+            channel: &self.exchange.channel,
+            channel_seed: crate::channel::channel_seed(self.seed, me),
         }
     }
 }

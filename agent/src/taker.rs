@@ -13,6 +13,7 @@
 
 use crate::argumentation::features::Features;
 use crate::argumentation::scene::Scene;
+use crate::channel::{Channel, ChannelConfig, Delivery, Fallback};
 use crate::learning::shaping::{self, Shaping, ShapingConfig, ShapingContext, hand_coded_action};
 use crate::learning::state_vector;
 use crate::{ArgumentSet, Engine, Learner, LearnerConfig, Strategy};
@@ -43,12 +44,25 @@ impl Exchange {
 
 /// Counters a taker reports at the end of a run.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct TakerCounters {
     pub decisions: u64,
     /// Decisions whose grounded extension was non-empty (argument strategies only).
     pub grounded_nonempty: u64,
     /// Episodes this taker saw end (terminal updates for learners).
     pub episodes_ended: u64,
+    /// Teammate deliveries this taker expected (one per teammate per decision), and of
+    /// those: lost, arrived late, or not yet arrived (sent in the previous episode); only
+    /// with an imperfect `[exchange]` channel.
+    pub deliveries_attempted: u64,
+    pub deliveries_lost: u64,
+    pub deliveries_late: u64,
+    pub deliveries_not_yet: u64,
+    /// Decisions where a fallback stood in for some teammate's arguments.
+    pub fallback_decisions: u64,
+    /// Decisions where this taker's recommended action differed from what a perfect exchange
+    /// would have given it.
+    pub recommendation_differs: u64,
 }
 
 /// A taker could not act on an observation.
@@ -80,6 +94,10 @@ pub struct TakerSetup<'a> {
     pub shaping: &'a ShapingConfig,
     /// The taker's own exploration seed (derive it from the run seed and the index).
     pub seed: u64,
+    /// The simulated channel its teammates' arguments come through.
+    pub channel: &'a ChannelConfig,
+    /// Seed of its channel stream ([`crate::channel::channel_seed`]).
+    pub channel_seed: u64,
 }
 
 /// One taker: argumentation engine, learner and potential function, with every buffer
@@ -92,6 +110,8 @@ pub struct Taker {
     engine: Option<Engine>,
     learner: Option<Learner>,
     shaping: Option<Box<dyn Shaping>>,
+    /// The imperfect channel, when there is one (`None`: every delivery arrives on time).
+    channel: Option<Channel>,
     step_reward: f64,
     end_reward: f64,
     observed: Option<Observed>,
@@ -136,6 +156,9 @@ impl Taker {
         } else {
             None
         };
+        let channel =
+            (engine.is_some() && takers > 1 && crate::channel::applies(exchange, setup.channel))
+                .then(|| Channel::new(*setup.channel, takers, setup.channel_seed));
         Ok(Taker {
             me,
             takers,
@@ -143,6 +166,7 @@ impl Taker {
             engine,
             learner,
             shaping: shaping::for_strategy(strategy, setup.arguments.c, setup.shaping),
+            channel,
             step_reward: setup.learner.step_reward,
             end_reward: setup.learner.end_reward,
             observed: None,
@@ -173,8 +197,8 @@ impl Taker {
     /// Between decisions, a taker's state is its counters and its learner (weights, traces,
     /// exploration generator, the episode in progress); the engine and the potentials are
     /// functions of the setup, and the rest is scratch overwritten each decision.
-    pub(crate) fn state(&self) -> (TakerCounters, Option<&Learner>) {
-        (self.counters, self.learner.as_ref())
+    pub(crate) fn state(&self) -> (TakerCounters, Option<&Learner>, Option<&Channel>) {
+        (self.counters, self.learner.as_ref(), self.channel.as_ref())
     }
 
     /// Puts back what [`Taker::state`] gave, refusing a learner of another shape or setting.
@@ -182,7 +206,13 @@ impl Taker {
         &mut self,
         counters: TakerCounters,
         learner: Option<Learner>,
+        channel: Option<Channel>,
     ) -> Result<(), String> {
+        match (&self.channel, &channel) {
+            (None, None) => {}
+            (Some(mine), Some(saved)) if mine.config() == saved.config() => {}
+            _ => return Err("its [exchange] channel is not this run's".into()),
+        }
         match (&self.learner, &learner) {
             (None, None) => {}
             (Some(mine), Some(saved))
@@ -199,6 +229,7 @@ impl Taker {
         }
         self.counters = counters;
         self.learner = learner;
+        self.channel = channel;
         self.observed = None;
         Ok(())
     }
@@ -248,17 +279,66 @@ impl Taker {
     /// arguments and returns the action message for the server.
     pub fn step(&mut self) -> Result<ActionMsg, TakerError> {
         let obs = self.observed.take().ok_or(TakerError::NoObservation)?;
-        let (action, grounded_digest) = self.decide(&obs)?;
+        let (action, grounded_digest, flags) = self.decide(&obs)?;
         let keeper = match action {
             TakerAction::MarkKeeper(p) => Some(obs.features.keeper_order[p as usize - 1]),
             TakerAction::TackleBall => None,
         };
-        Ok(ActionMsg::new(obs.header, action, keeper, grounded_digest))
+        let mut msg = ActionMsg::new(obs.header, action, keeper, grounded_digest);
+        msg.flags = flags;
+        Ok(msg)
     }
 
-    /// The action (with `MarkKeeper` by rank) and the digest of the grounded extension.
-    fn decide(&mut self, obs: &Observed) -> Result<(TakerAction, u64), TakerError> {
+    /// The union of my arguments and my teammates' as the channel delivered them, with the
+    /// [`ActionMsg`] flags saying how it was made; counts the deliveries.
+    fn through_channel(&mut self, obs: &Observed) -> (ArgumentBits, u32) {
+        let mut union = obs.own_bits;
+        let mut flags = 0;
+        let (Some(channel), Some(engine)) = (&mut self.channel, &self.engine) else {
+            return (union, flags);
+        };
+        let c = &mut self.counters;
+        let decision = c.decisions;
+        let episode = obs.header.episode;
+        for s in (0..self.takers).filter(|&s| s != self.me) {
+            c.deliveries_attempted += 1;
+            let bits = match channel.deliver(s, decision, episode, self.inbox[s]) {
+                Delivery::OnTime(bits) => bits,
+                Delivery::Late(bits) => {
+                    c.deliveries_late += 1;
+                    flags |= ActionMsg::LATE;
+                    bits
+                }
+                missing => {
+                    if missing == Delivery::Lost {
+                        c.deliveries_lost += 1;
+                    } else {
+                        c.deliveries_not_yet += 1;
+                    }
+                    flags |= ActionMsg::FELL_BACK;
+                    match channel.config().fallback {
+                        Fallback::Local => engine.applicable(&obs.features, s),
+                        Fallback::Last => channel.last(s, episode).unwrap_or_default(),
+                        Fallback::None => ArgumentBits::default(),
+                    }
+                }
+            };
+            for (u, b) in union.iter_mut().zip(&bits) {
+                *u |= b;
+            }
+        }
+        if flags & ActionMsg::FELL_BACK != 0 {
+            c.fallback_decisions += 1;
+        }
+        (union, flags)
+    }
+
+    /// The action (with `MarkKeeper` by rank), the digest of the grounded extension and the
+    /// [`ActionMsg`] flags.
+    fn decide(&mut self, obs: &Observed) -> Result<(TakerAction, u64, u32), TakerError> {
+        let channelled = self.channel.is_some().then(|| self.through_channel(obs));
         self.counters.decisions += 1;
+        let flags = channelled.map_or(0, |(_, f)| f);
         let (recommended, grounded_digest) = match &mut self.engine {
             Some(engine) => {
                 let mut union = match self.exchange {
@@ -270,6 +350,14 @@ impl Taker {
                         for (u, b) in union.iter_mut().zip(bits) {
                             *u |= b;
                         }
+                    }
+                }
+                // `union` is what a perfect exchange gives; with a channel, what arrived.
+                if let Some((arrived, _)) = channelled {
+                    let perfect = engine.decide(&union).recommended(self.me);
+                    union = arrived;
+                    if engine.decide(&union).recommended(self.me) != perfect {
+                        self.counters.recommendation_differs += 1;
                     }
                 }
                 let decision = engine.decide(&union);
@@ -284,7 +372,7 @@ impl Taker {
             self.counters.episodes_ended += 1;
         }
         let Some(learner) = &mut self.learner else {
-            return Ok((hand_coded_action(recommended), grounded_digest));
+            return Ok((hand_coded_action(recommended), grounded_digest, flags));
         };
         if obs.episode_ended && learner.in_episode() {
             learner.end_episode(self.end_reward)?;
@@ -308,7 +396,7 @@ impl Taker {
         } else {
             learner.start_episode(&self.state, potentials)?
         };
-        Ok((TakerAction::from_index(index), grounded_digest))
+        Ok((TakerAction::from_index(index), grounded_digest, flags))
     }
 }
 
@@ -365,6 +453,8 @@ mod tests {
             learner: &learner,
             shaping: &shaping,
             seed: taker_seed(1, me),
+            channel: &crate::channel::ChannelConfig::default(),
+            channel_seed: 0,
         })
         .unwrap()
     }
@@ -465,6 +555,8 @@ mod tests {
             learner: &learner,
             shaping: &shaping,
             seed: 0,
+            channel: &crate::channel::ChannelConfig::default(),
+            channel_seed: 0,
         };
         assert!(matches!(
             Taker::new(&setup),

@@ -126,7 +126,7 @@ impl RecordedRun {
                 scene(episode, d, v)
             })
             .collect::<anyhow::Result<_>>()?;
-        Ok(match self.taker_file.exchange {
+        Ok(match self.taker_file.exchange.mode {
             Exchange::Arguments => Explanation::exchanged(&views, &self.arguments)?,
             Exchange::Local => Explanation::new(&views[taker], &self.arguments)?,
         })
@@ -198,7 +198,7 @@ pub fn build(args: &ReplayArgs) -> anyhow::Result<String> {
     let run = RecordedRun::open(&args.run)?;
     let episode = run.load(&args.run, args.episode)?;
     let n = episode.n();
-    let per_taker = run.taker_file.exchange == Exchange::Local;
+    let per_taker = run.taker_file.exchange.mode == Exchange::Local;
     let mut decisions = Vec::with_capacity(episode.decision_cycles.len());
     let mut mismatches = 0;
     for (d, &cycle) in episode.decision_cycles.iter().enumerate() {
@@ -240,7 +240,7 @@ pub fn build(args: &ReplayArgs) -> anyhow::Result<String> {
     let page = Page {
         run: args.run.display().to_string(),
         strategy: file.strategy.name(),
-        exchange: file.exchange.name(),
+        exchange: file.exchange.mode.name(),
         uses_arguments: file.strategy.uses_arguments(),
         takers: n,
         field: episode.field,
@@ -257,10 +257,17 @@ pub fn build(args: &ReplayArgs) -> anyhow::Result<String> {
             .collect(),
         digest_mismatches: mismatches,
     };
-    if mismatches > 0 {
+    let channel = &run.taker_file.exchange.channel;
+    if mismatches > 0 && channel.is_perfect() {
         eprintln!(
             "aarl replay: warning: at {mismatches} decision(s) the recomputed grounded extension \
              differs from the one the takers reported (was the argument set changed?)"
+        );
+    } else if mismatches > 0 {
+        eprintln!(
+            "aarl replay: the page shows the perfect exchange; at {mismatches} decision(s) the \
+             [exchange] channel (loss {}, delay {}) gave some taker another grounded extension",
+            channel.loss, channel.delay
         );
     }
     // `</` would end the script element the data sits in.

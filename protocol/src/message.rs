@@ -2,7 +2,7 @@ use crate::{MAX_TAKERS, Observation};
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Bumped whenever a message layout or meaning changes; checked on every message.
-pub const PROTOCOL_VERSION: u32 = 3;
+pub const PROTOCOL_VERSION: u32 = 4;
 
 /// Words of the argument bitset: 4N²+N candidate arguments for N = 8 is 264 bits.
 pub const ARGUMENT_WORDS: usize = 5;
@@ -85,7 +85,7 @@ pub struct ArgumentMsg {
 /// A taker's macro action for the current decision, plus a digest of the grounded extension it
 /// computed, so the server can count decisions where the takers disagreed.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend)]
-#[type_name("aarl/ActionMsg/v2")]
+#[type_name("aarl/ActionMsg/v3")]
 #[repr(C)]
 pub struct ActionMsg {
     pub header: Header,
@@ -96,6 +96,10 @@ pub struct ActionMsg {
     /// one that is `K_p` in the true state; [`NO_KEEPER`] for `TackleBall`.
     pub keeper: u32,
     pub grounded_digest: u64,
+    /// [`ActionMsg::FELL_BACK`] and [`ActionMsg::LATE`]: how the taker's view of its teammates'
+    /// arguments was made, so the server can tell disagreements the channel caused.
+    pub flags: u32,
+    pub _pad: u32,
 }
 
 /// [`ActionMsg::keeper`] of an action that names no keeper.
@@ -124,7 +128,20 @@ impl ActionMsg {
             action: action.code(),
             keeper,
             grounded_digest,
+            flags: 0,
+            _pad: 0,
         }
+    }
+
+    /// Some teammate's arguments were missing (lost, or not yet arrived) and a fallback
+    /// stood in for them.
+    pub const FELL_BACK: u32 = 1;
+    /// Some teammate's arguments arrived late (sent decisions ago).
+    pub const LATE: u32 = 2;
+
+    /// Whether the channel changed what this taker decided from.
+    pub fn channel_affected(&self) -> bool {
+        self.flags & (ActionMsg::FELL_BACK | ActionMsg::LATE) != 0
     }
 }
 

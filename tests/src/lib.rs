@@ -178,3 +178,30 @@ pub fn wait_gone(run: &Path) {
         std::thread::sleep(Duration::from_millis(20));
     }
 }
+
+/// Starts `aarl run FLAGS --out run` and returns once it has `want` complete checkpoints
+/// (bounded); the run is still going then.
+#[allow(
+    clippy::zombie_processes,
+    reason = "the launcher is returned to the caller, who waits for it"
+)]
+pub fn start_until_checkpoints(run: &Path, flags: &[&str], takers: usize, want: usize) -> Child {
+    let mut child = aarl()
+        .arg("run")
+        .args(flags)
+        .arg("--out")
+        .arg(run)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let until = Instant::now() + Duration::from_secs(120);
+    while complete_checkpoints(run, takers).len() < want {
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("the run ended ({status}) before it had {want} checkpoint(s)");
+        }
+        assert!(Instant::now() < until, "no checkpoint within 120 s");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    child
+}

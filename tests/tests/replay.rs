@@ -6,6 +6,7 @@
 //! decision's grounded extension.
 
 use aarl_protocol::{ActionMsg, Header};
+
 use aarl_server::World;
 use aarl_server::run::replay::{self, ReplayEpisode};
 use aarl_server::run::run_file::ServerRunFile;
@@ -100,7 +101,7 @@ fn recordings_are_the_same_over_every_transport_and_re_simulate_exactly() {
                         header: Header::default(),
                         action,
                         keeper,
-                        grounded_digest: 0,
+                        ..ActionMsg::default()
                     };
                     world.set_taker_action(t, &msg).unwrap();
                 }

@@ -2,41 +2,17 @@
 //! its newest complete checkpoint, and its `episodes.csv` and `episodes.kwy` end byte for byte
 //! as the uninterrupted run's, over shared memory and in-process.
 
-use aarl_tests::{aarl, complete_checkpoints, run_aarl, run_ok, summary, wait_bounded, wait_gone};
+use aarl_tests::{
+    complete_checkpoints, run_aarl, run_ok, start_until_checkpoints, summary, wait_bounded,
+    wait_gone,
+};
 use nix::sys::signal::{Signal, kill};
 use nix::unistd::Pid;
 use std::path::Path;
-use std::process::{Child, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Output;
+use std::time::Duration;
 
 const LIMIT: Duration = Duration::from_secs(300);
-
-/// Starts `aarl run FLAGS --out run` and returns once it has `want` complete checkpoints
-/// (bounded); the run is still going then.
-#[allow(
-    clippy::zombie_processes,
-    reason = "the launcher is returned to the caller, who waits for it"
-)]
-fn start_until_checkpoints(run: &Path, flags: &[&str], takers: usize, want: usize) -> Child {
-    let mut child = aarl()
-        .arg("run")
-        .args(flags)
-        .arg("--out")
-        .arg(run)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let until = Instant::now() + Duration::from_secs(120);
-    while complete_checkpoints(run, takers).len() < want {
-        if let Some(status) = child.try_wait().unwrap() {
-            panic!("the run ended ({status}) before it had {want} checkpoint(s)");
-        }
-        assert!(Instant::now() < until, "no checkpoint within 120 s");
-        std::thread::sleep(Duration::from_millis(2));
-    }
-    child
-}
 
 fn resume(run: &Path) -> Output {
     run_aarl(&["run", "--resume", run.to_str().unwrap()], LIMIT)

@@ -2,8 +2,9 @@
 //! written to the run folder as `config.toml`, which every process of the run reads and which
 //! reproduces the run when given back to `aarl run --config`.
 
+use aarl_agent::channel::ExchangeConfig;
 use aarl_agent::learning::shaping::ShapingConfig;
-use aarl_agent::{Exchange, LearnerConfig, Strategy};
+use aarl_agent::{LearnerConfig, Strategy};
 use aarl_protocol::RuntimeConfig;
 use aarl_server::run::replay::RecordSelection;
 use aarl_server::{ObservationMode, TakerControl, WorldConfig};
@@ -42,7 +43,8 @@ pub struct RunConfig {
     pub hours: f64,
     pub seed: u64,
     pub transport: Transport,
-    pub exchange: Exchange,
+    /// `exchange = "arguments"|"local"`, or an `[exchange]` table adding the channel.
+    pub exchange: ExchangeConfig,
     pub observation: ObservationMode,
     pub realtime: bool,
     /// Side of the square field in metres.
@@ -71,7 +73,7 @@ impl Default for RunConfig {
             hours: 1.0,
             seed: 1,
             transport: Transport::Shm,
-            exchange: Exchange::Arguments,
+            exchange: ExchangeConfig::default(),
             observation: world.observation,
             realtime: false,
             field: world.field,
@@ -130,6 +132,7 @@ impl RunConfig {
         self.world.validate().context("config")?;
         self.learner.validate().context("config")?;
         self.runtime.validate().context("config")?;
+        self.exchange.channel.validate().context("config")?;
         if !(self.hours > 0.0 && self.hours <= MAX_HOURS) {
             anyhow::bail!(
                 "config: hours = {:?}: must be more than 0 and at most {MAX_HOURS}",

@@ -85,6 +85,19 @@ pub struct RunArgs {
     /// Print only the final line (no progress bar).
     #[arg(long)]
     pub quiet: bool,
+    /// Probability that one teammate-to-teammate delivery of an argument message is lost.
+    #[arg(long, value_name = "P")]
+    pub exchange_loss: Option<f64>,
+    /// Decisions by which every delivery arrives late.
+    #[arg(long, value_name = "D")]
+    pub exchange_delay: Option<u32>,
+    /// Mean loss-burst length in deliveries (Gilbert–Elliott) [default: independent losses].
+    #[arg(long, value_name = "B")]
+    pub exchange_burst: Option<f64>,
+    /// What stands in for missing arguments: local (from my own view), last (what the teammate
+    /// sent last this episode) or none.
+    #[arg(long, value_enum, value_name = "F")]
+    pub exchange_fallback: Option<aarl_agent::channel::Fallback>,
     /// Checkpoint every K finished episodes [default: every 60 s of wall time].
     #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
     pub checkpoint_every: Option<u64>,
@@ -97,6 +110,7 @@ pub struct RunArgs {
         conflicts_with_all = [
             "takers", "strategy", "hours", "seed", "transport", "exchange", "observation",
             "realtime", "field", "args", "config", "out", "force", "checkpoint_every", "record",
+            "exchange_loss", "exchange_delay", "exchange_burst", "exchange_fallback",
         ]
     )]
     pub resume: Option<PathBuf>,
@@ -128,16 +142,23 @@ impl RunArgs {
         macro_rules! flag {
             ($($f:ident),*) => { $( if let Some(v) = self.$f.clone() { c.$f = v; } )* };
         }
-        flag!(
-            takers,
-            strategy,
-            hours,
-            seed,
-            transport,
-            exchange,
-            observation,
-            field
-        );
+        flag!(takers, strategy, hours, seed, transport, observation, field);
+        if let Some(mode) = self.exchange {
+            c.exchange.mode = mode;
+        }
+        let channel = &mut c.exchange.channel;
+        if let Some(p) = self.exchange_loss {
+            channel.loss = p;
+        }
+        if let Some(d) = self.exchange_delay {
+            channel.delay = d;
+        }
+        if self.exchange_burst.is_some() {
+            channel.burst = self.exchange_burst;
+        }
+        if let Some(f) = self.exchange_fallback {
+            channel.fallback = f;
+        }
         if self.realtime {
             c.realtime = true;
         }

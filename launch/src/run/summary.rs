@@ -36,6 +36,12 @@ pub struct RunSummary {
     pub cycles_per_second: f64,
     pub grounded_nonempty_fraction: Option<f64>,
     pub agreement_violations: u64,
+    /// `agreement_violations` split by cause: `channel` (some taker decided from arguments the
+    /// `[exchange]` channel lost or delayed) and `views` (the takers saw the state differently).
+    pub agreement_violations_by_cause: ViolationCauses,
+    /// The simulated `[exchange]` channel and what it did (absent when perfect).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub channel: Option<ChannelSummary>,
     pub deadline_misses: u64,
     pub rejected_messages: u64,
     pub end_reasons: EndCounts,
@@ -44,6 +50,34 @@ pub struct RunSummary {
     /// tell a complete run from one whose file was cut or changed since (`None` in summaries
     /// of older versions, which cannot be checked).
     pub episodes_csv: Option<EpisodesCheck>,
+}
+
+/// Disagreements by what caused them.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ViolationCauses {
+    pub channel: u64,
+    pub views: u64,
+}
+
+/// What an imperfect `[exchange]` channel did over a run, summed over the takers.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ChannelSummary {
+    pub loss: f64,
+    pub delay: u32,
+    pub burst: Option<f64>,
+    pub fallback: String,
+    /// Teammate deliveries expected (one per teammate per decision per taker), and of those
+    /// lost, arrived late, and not yet arrived (a delayed message of the previous episode).
+    pub deliveries_attempted: u64,
+    pub deliveries_lost: u64,
+    pub deliveries_late: u64,
+    pub deliveries_not_yet: u64,
+    /// Taker decisions where a fallback stood in for some teammate's arguments.
+    pub fallback_decisions: u64,
+    /// Taker decisions whose recommended action differed from a perfect exchange's, and
+    /// that as a fraction of all taker decisions.
+    pub recommendation_differs: u64,
+    pub recommendation_differs_fraction: f64,
 }
 
 /// The record of a finished `episodes.csv` in `summary.json`.
@@ -125,6 +159,38 @@ pub struct SummaryInputs<'a> {
     pub episodes_csv: Option<&'a EpisodesCheck>,
 }
 
+fn channel_summary(inputs: &SummaryInputs<'_>) -> Option<ChannelSummary> {
+    let c = inputs.config;
+    let ch = c.exchange.channel;
+    if !(aarl_agent::channel::applies(c.exchange.mode, &ch) && c.strategy.uses_arguments()) {
+        return None;
+    }
+    let mut out = ChannelSummary {
+        loss: ch.loss,
+        delay: ch.delay,
+        burst: ch.burst,
+        fallback: ch.fallback.name().into(),
+        ..ChannelSummary::default()
+    };
+    let mut decisions = 0;
+    for t in inputs.takers {
+        let k = &t.counters;
+        out.deliveries_attempted += k.deliveries_attempted;
+        out.deliveries_lost += k.deliveries_lost;
+        out.deliveries_late += k.deliveries_late;
+        out.deliveries_not_yet += k.deliveries_not_yet;
+        out.fallback_decisions += k.fallback_decisions;
+        out.recommendation_differs += k.recommendation_differs;
+        decisions += k.decisions;
+    }
+    out.recommendation_differs_fraction = if decisions == 0 {
+        0.0
+    } else {
+        out.recommendation_differs as f64 / decisions as f64
+    };
+    Some(out)
+}
+
 pub fn summarize(inputs: &SummaryInputs<'_>) -> RunSummary {
     let c = inputs.config;
     let s = inputs.session;
@@ -144,7 +210,7 @@ pub fn summarize(inputs: &SummaryInputs<'_>) -> RunSummary {
         takers: c.takers,
         strategy: c.strategy.name().into(),
         transport: c.transport.name().into(),
-        exchange: c.exchange.name().into(),
+        exchange: c.exchange.mode.name().into(),
         observation: c.observation.as_str().into(),
         seed: c.seed,
         realtime: c.realtime,
@@ -162,6 +228,11 @@ pub fn summarize(inputs: &SummaryInputs<'_>) -> RunSummary {
         },
         grounded_nonempty_fraction,
         agreement_violations: s.agreement_violations,
+        agreement_violations_by_cause: ViolationCauses {
+            channel: s.agreement_violations_channel,
+            views: s.agreement_violations - s.agreement_violations_channel,
+        },
+        channel: channel_summary(inputs),
         deadline_misses: s.deadline_misses,
         rejected_messages: inputs.exchange.rejected.total(),
         end_reasons: inputs.episodes.ends(),

@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-const MAGIC: &[u8; 8] = b"AARLSRV1";
+const MAGIC: &[u8; 8] = b"AARLSRV2";
 
 /// What the server saved; fields in the order they are encoded (bincode is positional, so
 /// [`SavedRef`] must list the same fields in the same order).

@@ -60,6 +60,10 @@ pub struct SessionReport {
     pub decisions: u64,
     /// Decisions where the takers' grounded-extension digests differed.
     pub agreement_violations: u64,
+    /// Of those, the decisions where some taker decided from arguments the channel lost or
+    /// delayed (`[exchange]`); the others come from differing views.
+    #[serde(default)]
+    pub agreement_violations_channel: u64,
     /// Real-time decisions a taker missed (it kept its previous action).
     pub deadline_misses: u64,
     pub wall_seconds: f64,
@@ -156,6 +160,7 @@ pub fn run(
             report.decisions += 1;
             let mut digest = None;
             let mut disagree = false;
+            let mut affected = false;
             for (taker, msg) in actions[..n].iter().enumerate() {
                 let Some(msg) = msg else {
                     report.deadline_misses += 1;
@@ -169,6 +174,7 @@ pub fn run(
                 if *digest.get_or_insert(msg.grounded_digest) != msg.grounded_digest {
                     disagree = true;
                 }
+                affected |= msg.channel_affected();
                 world
                     .set_taker_action(taker, msg)
                     .map_err(|source| SessionError::Action {
@@ -179,6 +185,9 @@ pub fn run(
             }
             if disagree {
                 report.agreement_violations += 1;
+                if affected {
+                    report.agreement_violations_channel += 1;
+                }
             }
             episodes.decision(&observations[..n], &actions[..n]);
         }
