@@ -45,12 +45,19 @@ pub struct RecordedRun {
 impl RecordedRun {
     pub fn open(run: &Path) -> anyhow::Result<RecordedRun> {
         let config = run.join("config.toml");
-        if !config.is_file() {
-            anyhow::bail!("{} holds no run (no config.toml)", run.display());
-        }
-        let taker_file = TakerRunFile::load(&config)?;
-        let arguments = taker_file.argument_set()?;
         let recorded = replay::recorded(run);
+        let taker_file = if config.is_file() {
+            TakerRunFile::load(&config)?
+        } else if run.join("episodes.csv").is_file() && !recorded.is_empty() {
+            // `aarl-server --standalone`: the framework's takers, exact views, the paper's set.
+            TakerRunFile {
+                strategy: aarl_agent::Strategy::Keepaway,
+                ..TakerRunFile::default()
+            }
+        } else {
+            anyhow::bail!("{} holds no run (no config.toml)", run.display());
+        };
+        let arguments = taker_file.argument_set()?;
         if recorded.is_empty() {
             anyhow::bail!(
                 "{} has no recorded episodes (record them with `aarl run --record`)",

@@ -2,6 +2,7 @@
 //! statistical report, like the paper's Fig. 4. Each run is an ordinary run folder made by a
 //! child `aarl run`, so an experiment can be resumed and every run inspected on its own.
 
+mod comms;
 mod curves;
 mod jobs;
 mod plan;
@@ -19,7 +20,8 @@ use std::time::Instant;
 #[derive(Debug, clap::Args)]
 #[command(group(clap::ArgGroup::new("what").required(true).args(["preset", "config"])))]
 pub struct ExperimentArgs {
-    /// A preset reproducing the paper's Fig. 4: fig4-2 (2-Takeaway) or fig4-3 (3-Takeaway).
+    /// A preset: the paper's Fig. 4, fig4-2 (2-Takeaway) or fig4-3 (3-Takeaway), or comms (lossy
+    /// argument exchange, 3-Takeaway).
     #[arg(long, value_enum)]
     pub preset: Option<Preset>,
     /// An experiment file (TOML): strategies, takers, runs, hours, thresholds, `[run]` settings
@@ -205,6 +207,19 @@ fn run_experiment(
         })
         .collect();
     plot::write_plots(&out.join("curves.svg"), &out.join("curves.png"), &panels)?;
+    let mut written = "report.md,summary.json,curves.csv,curves.svg,curves.png";
+    if let Some((points, references)) = comms::study(&plan.series, &per_series) {
+        write_atomically(&out.join("comms.csv"), &comms::csv(&points, &references))?;
+        comms::write_plots(
+            &out.join("comms.svg"),
+            &out.join("comms.png"),
+            &points,
+            &references,
+        )
+        .map_err(anyhow::Error::msg)?;
+        written =
+            "report.md,summary.json,curves.csv,curves.svg,curves.png,comms.csv,comms.svg,comms.png";
+    }
     write_atomically(
         &out.join("summary.json"),
         &(serde_json::to_string_pretty(&summary)? + "\n"),
@@ -212,10 +227,7 @@ fn run_experiment(
     let md = report::markdown(&summary);
     write_atomically(&out.join("report.md"), &md)?;
     println!("{md}");
-    eprintln!(
-        "wrote {}/{{report.md,summary.json,curves.csv,curves.svg,curves.png}}",
-        out.display()
-    );
+    eprintln!("wrote {}/{{{written}}}", out.display());
 
     Ok(if bad_input {
         eprintln!("aarl: a run rejected its input; fix the experiment's [run] settings and rerun");

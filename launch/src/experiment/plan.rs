@@ -16,6 +16,7 @@ const RUN_FLAG_KEYS: [&str; 6] = ["takers", "strategy", "seed", "hours", "transp
 
 const FIG4_2: &str = include_str!("../../assets/experiments/fig4-2.toml");
 const FIG4_3: &str = include_str!("../../assets/experiments/fig4-3.toml");
+const COMMS: &str = include_str!("../../assets/experiments/comms.toml");
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Preset {
@@ -25,6 +26,9 @@ pub enum Preset {
     /// Fig. 4, lower panel: 3-Takeaway.
     #[value(name = "fig4-3")]
     Fig4Three,
+    /// Lossy argument exchange: loss x fallback, against no messages and SARSA (3-Takeaway).
+    #[value(name = "comms")]
+    Comms,
 }
 
 impl Preset {
@@ -32,6 +36,7 @@ impl Preset {
         match self {
             Preset::Fig4Two => "fig4-2",
             Preset::Fig4Three => "fig4-3",
+            Preset::Comms => "comms",
         }
     }
 
@@ -39,6 +44,7 @@ impl Preset {
         match self {
             Preset::Fig4Two => FIG4_2,
             Preset::Fig4Three => FIG4_3,
+            Preset::Comms => COMMS,
         }
     }
 }
@@ -210,6 +216,30 @@ struct File {
     run: Option<Spanned<Table>>,
     sweep: Option<BTreeMap<String, Spanned<Value>>>,
     sweep_strategies: Option<Spanned<Vec<Spanned<String>>>>,
+    extra: Option<Vec<Spanned<Extra>>>,
+}
+
+/// `[[extra]]`: one more series beside the sweep's, e.g. a reference with one setting changed
+/// (`variant` names it; `run` is merged over the experiment's `[run]`, key by key).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Extra {
+    strategy: Spanned<String>,
+    variant: String,
+    #[serde(default)]
+    run: Table,
+}
+
+/// `over` merged into `base`: tables key by key, any other value replaced.
+fn merge(base: &mut Table, over: &Table) {
+    for (k, v) in over {
+        match (base.get_mut(k), v) {
+            (Some(Value::Table(b)), Value::Table(o)) => merge(b, o),
+            _ => {
+                base.insert(k.clone(), v.clone());
+            }
+        }
+    }
 }
 
 /// Reports problems at their line in the file.
@@ -417,6 +447,46 @@ fn parse(text: &str, file: &str, default_name: &str, ov: Overrides) -> Result<Pl
                     folder,
                 });
             }
+        }
+    }
+
+    for extra in f.extra.iter().flatten() {
+        let e = extra.get_ref();
+        check_strategy(&src, &e.strategy)?;
+        if e.variant.trim().is_empty() {
+            return Err(src.at(extra.span(), "an [[extra]] series needs a `variant` name"));
+        }
+        if let Some(key) = RUN_FLAG_KEYS.iter().find(|k| e.run.contains_key(**k)) {
+            return Err(src.at(
+                extra.span(),
+                format!("`{key}` is set by the experiment; it cannot differ in [[extra]]"),
+            ));
+        }
+        let strategy = e.strategy.get_ref().clone();
+        let learning = strategy
+            .parse::<Strategy>()
+            .is_ok_and(Strategy::is_learning);
+        let mut cfg = config.clone();
+        merge(&mut cfg, &e.run);
+        for &n in &takers {
+            if series
+                .iter()
+                .any(|s: &Series| s.strategy == strategy && s.variant == e.variant && s.takers == n)
+            {
+                return Err(src.at(
+                    extra.span(),
+                    format!("series `{strategy} [{}]` is given twice", e.variant),
+                ));
+            }
+            series.push(Series {
+                strategy: strategy.clone(),
+                takers: n,
+                variant: e.variant.clone(),
+                hours: if learning { hours } else { fixed_hours },
+                learning,
+                config: cfg.clone(),
+                folder: PathBuf::from(slug(&e.variant)),
+            });
         }
     }
 
@@ -747,6 +817,60 @@ learner.c = [1, 2]
             .collect();
         assert_eq!(dirs[1], "learner.c=1,learner.lambda=0.5/aarl-2t-s1");
         assert_eq!(dirs[4], "sarsa-2t-s1");
+    }
+
+    #[test]
+    fn extra_series_merge_their_run_settings_over_the_experiment_s() {
+        let text = r#"
+strategies = ["aarl", "sarsa"]
+runs = 1
+sweep_strategies = ["aarl"]
+[run]
+observation = "quantized"
+exchange = { mode = "arguments", fallback = "local" }
+[sweep]
+"exchange.loss" = [0, 0.5]
+[[extra]]
+strategy = "aarl"
+variant = "exchange=local"
+run = { exchange = "local" }
+"#;
+        let p = plan(text).unwrap();
+        let labels: Vec<_> = p.series.iter().map(Series::label).collect();
+        assert_eq!(
+            labels,
+            [
+                "aarl [exchange.loss=0]",
+                "aarl [exchange.loss=0.5]",
+                "sarsa",
+                "aarl [exchange=local]",
+            ]
+        );
+        let extra = &p.series[3].config;
+        assert_eq!(extra["exchange"].as_str(), Some("local"));
+        assert_eq!(extra["observation"].as_str(), Some("quantized"));
+        let swept = p.series[1].config["exchange"].as_table().unwrap();
+        assert_eq!(swept["loss"].as_float(), Some(0.5));
+        assert_eq!(swept["fallback"].as_str(), Some("local"));
+        assert!(
+            plan(
+                "[[extra]]
+strategy = \"aarl\"
+variant = \"\"
+"
+            )
+            .is_err()
+        );
+        assert!(
+            plan(
+                "[[extra]]
+strategy = \"aarl\"
+variant = \"x\"
+run = { seed = 3 }
+"
+            )
+            .is_err()
+        );
     }
 
     #[test]

@@ -69,7 +69,8 @@ pub struct RunArgs {
     /// Argument set (TOML) replacing the built-in one.
     #[arg(long)]
     pub args: Option<PathBuf>,
-    /// TOML file with any of these options plus [learner], [world], [shaping], [runtime].
+    /// TOML file with any of these options plus [learner], [world], [shaping], [runtime],
+    /// [exchange].
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// Run folder [default: runs/<strategy>-<N>t-s<seed>-<timestamp>/].
