@@ -145,60 +145,101 @@ fn draw<DB: DrawingBackend>(
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     root.fill(&WHITE)?;
     let (left, right) = root.split_horizontally(600);
-    let mut fallbacks: Vec<&str> = points.iter().map(|p| p.fallback.as_str()).collect();
-    fallbacks.dedup();
     let hi = points
         .iter()
         .map(|p| p.final_mean + p.final_sd)
         .chain(references.iter().map(|r| r.final_mean))
         .fold(1.0f64, f64::max)
         * 1.1;
-    let mut chart = ChartBuilder::on(&left)
-        .caption("Final episode duration", (FAMILY, 22))
+    let finals = Panel {
+        title: "Final episode duration",
+        y_desc: "Mean over the last 10 % (seconds)",
+        y_max: hi,
+        references: references
+            .iter()
+            .map(|r| (r.label.clone(), r.final_mean))
+            .collect(),
+        y: |p| p.final_mean,
+        sd: Some(|p| p.final_sd),
+        legend: SeriesLabelPosition::LowerRight,
+    };
+    panel(&left, &finals, points)?;
+    let agreement = Panel {
+        title: "Takers' grounded extensions differ",
+        y_desc: "Share of decisions (%)",
+        y_max: 100.0,
+        references: references
+            .iter()
+            .filter_map(|r| Some((r.label.clone(), 100.0 * r.disagreement?)))
+            .collect(),
+        y: |p| 100.0 * p.disagreement,
+        sd: None,
+        legend: SeriesLabelPosition::UpperLeft,
+    };
+    panel(&right, &agreement, points)?;
+    root.present()
+}
+
+/// One of the figure's two panels: a line per fallback against the loss, the references
+/// dashed across.
+struct Panel {
+    title: &'static str,
+    y_desc: &'static str,
+    y_max: f64,
+    references: Vec<(String, f64)>,
+    y: fn(&Point) -> f64,
+    /// Half-height of an error bar, if the panel has them.
+    sd: Option<fn(&Point) -> f64>,
+    legend: SeriesLabelPosition,
+}
+
+fn panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    spec: &Panel,
+    points: &[Point],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let mut fallbacks: Vec<&str> = points.iter().map(|p| p.fallback.as_str()).collect();
+    fallbacks.dedup();
+    let mut chart = ChartBuilder::on(area)
+        .caption(spec.title, (FAMILY, 22))
         .margin(14)
         .x_label_area_size(44)
         .y_label_area_size(60)
-        .build_cartesian_2d(-0.02..1.02f64, 0.0..hi)?;
+        .build_cartesian_2d(-0.02..1.02f64, 0.0..spec.y_max)?;
     chart
         .configure_mesh()
         .x_desc("Probability a delivery is lost")
-        .y_desc("Mean over the last 10 % (seconds)")
+        .y_desc(spec.y_desc)
         .label_style((FAMILY, 14))
         .axis_desc_style((FAMILY, 15))
         .draw()?;
-    for (i, r) in references.iter().enumerate() {
-        let c = RGBColor(90, 90, 90);
-        let style = ShapeStyle::from(&c).stroke_width(if i == 0 { 2 } else { 1 });
+    for (i, (label, level)) in spec.references.iter().enumerate() {
+        let style =
+            ShapeStyle::from(&RGBColor(90, 90, 90)).stroke_width(if i == 0 { 2 } else { 1 });
         chart
             .draw_series(DashedLineSeries::new(
-                [(0.0, r.final_mean), (1.0, r.final_mean)],
+                [(0.0, *level), (1.0, *level)],
                 6 + 4 * i as u32,
                 4,
                 style,
             ))?
-            .label(r.label.clone())
+            .label(label.clone())
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], style));
     }
     for (i, f) in fallbacks.iter().enumerate() {
         let c = PALETTE[i % PALETTE.len()];
-        let line: Vec<(f64, f64)> = points
-            .iter()
-            .filter(|p| p.fallback == *f)
-            .map(|p| (p.loss, p.final_mean))
-            .collect();
+        let mine: Vec<&Point> = points.iter().filter(|p| p.fallback == *f).collect();
+        let line: Vec<(f64, f64)> = mine.iter().map(|p| (p.loss, (spec.y)(p))).collect();
         chart
             .draw_series(LineSeries::new(line.clone(), c.stroke_width(2)))?
             .label(format!("aarl, fallback {f}"))
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
-        chart.draw_series(points.iter().filter(|p| p.fallback == *f).map(|p| {
-            PathElement::new(
-                [
-                    (p.loss, p.final_mean - p.final_sd),
-                    (p.loss, p.final_mean + p.final_sd),
-                ],
-                c,
-            )
-        }))?;
+        if let Some(sd) = spec.sd {
+            chart.draw_series(mine.iter().map(|p| {
+                let (y, d) = ((spec.y)(p), sd(p));
+                PathElement::new([(p.loss, y - d), (p.loss, y + d)], c)
+            }))?;
+        }
         chart.draw_series(line.iter().map(|&xy| Circle::new(xy, 4, c.filled())))?;
     }
     chart
@@ -206,56 +247,70 @@ fn draw<DB: DrawingBackend>(
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font((FAMILY, 13))
-        .position(SeriesLabelPosition::LowerRight)
+        .position(spec.legend.clone())
         .draw()?;
-
-    let mut chart = ChartBuilder::on(&right)
-        .caption("Takers' grounded extensions differ", (FAMILY, 22))
-        .margin(14)
-        .x_label_area_size(44)
-        .y_label_area_size(60)
-        .build_cartesian_2d(-0.02..1.02f64, 0.0..100.0f64)?;
-    chart
-        .configure_mesh()
-        .x_desc("Probability a delivery is lost")
-        .y_desc("Share of decisions (%)")
-        .label_style((FAMILY, 14))
-        .axis_desc_style((FAMILY, 15))
-        .draw()?;
-    for r in references.iter().filter(|r| r.disagreement.is_some()) {
-        let d = 100.0 * r.disagreement.unwrap_or(0.0);
-        let style = ShapeStyle::from(&RGBColor(90, 90, 90)).stroke_width(2);
-        chart
-            .draw_series(DashedLineSeries::new([(0.0, d), (1.0, d)], 6, 4, style))?
-            .label(r.label.clone())
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], style));
-    }
-    for (i, f) in fallbacks.iter().enumerate() {
-        let c = PALETTE[i % PALETTE.len()];
-        let line: Vec<(f64, f64)> = points
-            .iter()
-            .filter(|p| p.fallback == *f)
-            .map(|p| (p.loss, 100.0 * p.disagreement))
-            .collect();
-        chart
-            .draw_series(LineSeries::new(line.clone(), c.stroke_width(2)))?
-            .label(format!("aarl, fallback {f}"))
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
-        chart.draw_series(line.iter().map(|&xy| Circle::new(xy, 4, c.filled())))?;
-    }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FAMILY, 13))
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()?;
-    root.present()
+    Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn run(final_s: f64, violations: u64) -> RunData {
+        RunData {
+            summary: crate::run::RunSummary {
+                final_mean_episode_seconds: final_s,
+                agreement_violations: violations,
+                decisions: 100,
+                ..Default::default()
+            },
+            episodes: Vec::new(),
+        }
+    }
+
+    fn series(strategy: &str, variant: &str) -> Series {
+        Series {
+            strategy: strategy.into(),
+            takers: 3,
+            variant: variant.into(),
+            hours: 1.0,
+            learning: true,
+            config: toml::Table::new(),
+            folder: std::path::PathBuf::new(),
+        }
+    }
+
+    #[test]
+    fn the_study_pools_runs_per_loss_and_fallback_with_references_apart() {
+        let plan = [
+            series("aarl", "exchange.loss=0.5,exchange.fallback=none"),
+            series("aarl", "exchange.loss=0,exchange.fallback=none"),
+            series("sarsa", ""),
+            series("aarl", "exchange=local"),
+        ];
+        let runs = vec![
+            vec![run(12.0, 50), run(14.0, 30)],
+            vec![run(10.0, 0)],
+            vec![run(20.0, 0)],
+            vec![run(11.0, 20)],
+        ];
+        let (points, refs) = study(&plan, &runs).unwrap();
+        assert_eq!(
+            points.iter().map(|p| p.loss).collect::<Vec<_>>(),
+            [0.0, 0.5]
+        );
+        let p = &points[1];
+        assert_eq!((p.runs, p.final_mean, p.disagreement), (2, 13.0, 0.4));
+        assert!((p.final_sd - 2f64.sqrt()).abs() < 1e-12);
+        assert_eq!(refs.len(), 2);
+        assert_eq!(refs[0].disagreement, None, "sarsa exchanges nothing");
+        assert_eq!(refs[1].disagreement, Some(0.2));
+        assert!(csv(&points, &refs).starts_with("series,fallback,loss,runs,"));
+        assert!(
+            study(&plan[2..], &runs[2..]).is_none(),
+            "no swept loss, no study"
+        );
+    }
 
     #[test]
     fn variants_give_loss_and_fallback() {
