@@ -110,15 +110,7 @@ impl RunFolder {
                     files: found.join(", "),
                 });
             }
-            for f in found {
-                let p = path.join(f);
-                let removed = if p.is_dir() {
-                    std::fs::remove_dir_all(&p)
-                } else {
-                    std::fs::remove_file(&p)
-                };
-                removed.map_err(io(&p))?;
-            }
+            remove_run_files(path, &[])?;
         }
         // Who holds it, for the message another run prints (through the locked handle: a
         // second handle's close must not touch the lock).
@@ -127,6 +119,22 @@ impl RunFolder {
         writeln!(lock, "{}", std::process::id()).map_err(io(&lock_path))?;
         Ok(RunFolder { _lock: lock })
     }
+}
+
+/// Removes the run files in `path` (those of [`RUN_FILES`] not in `keep`).
+pub fn remove_run_files(path: &Path, keep: &[&str]) -> Result<(), FolderError> {
+    for f in RUN_FILES.iter().filter(|f| !keep.contains(f)) {
+        let p = path.join(f);
+        let removed = if p.is_dir() {
+            std::fs::remove_dir_all(&p)
+        } else if p.exists() {
+            std::fs::remove_file(&p)
+        } else {
+            continue;
+        };
+        removed.map_err(io(&p))?;
+    }
+    Ok(())
 }
 
 /// What the run taking a folder does with an earlier run's files there.

@@ -283,14 +283,23 @@ pub fn execute(
     go_on(config, out, interrupted, None)
 }
 
-/// Runs the run whose `config.toml` is in `out` from its start, or from the checkpoint at
-/// `resume`'s cycle (whose counters it goes on with).
+/// The checkpoint a resumed run goes on from.
+#[derive(Debug, Clone, Copy)]
+struct Resume {
+    cycle: u64,
+    /// Wall time of the run's earlier parts, as the checkpoint recorded it.
+    wall_seconds: f64,
+}
+
+/// Runs the run whose `config.toml` is in `out` from its start, or from the checkpoint
+/// `resume` (whose counters it goes on with).
 fn go_on(
     config: &RunConfig,
     out: &Path,
     interrupted: &Arc<AtomicBool>,
-    resume: Option<u64>,
+    from: Option<Resume>,
 ) -> anyhow::Result<RunEnd> {
+    let resume = from.map(|r| r.cycle);
     let config_path = out.join("config.toml");
     let started = Instant::now();
     let run_id = new_run_id();
@@ -313,12 +322,7 @@ fn go_on(
     let (episodes, check) = summary::episode_stats(&out.join("episodes.csv"), config.cycles())?;
     // A resumed run's wall time is the time of each of its parts (the server's clock runs on
     // from the checkpoint; start-up and shutdown of this part are added here).
-    let earlier = match resume {
-        Some(cycle) => ServerCheckpoint::load(out, cycle)
-            .map(|c| c.report.wall_seconds)
-            .unwrap_or(0.0),
-        None => 0.0,
-    };
+    let earlier = from.map_or(0.0, |r| r.wall_seconds);
     let summary = summarize(&SummaryInputs {
         config,
         session: &session,

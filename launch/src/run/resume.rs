@@ -6,7 +6,7 @@
 
 use super::config::RunConfig;
 use super::folder::{self, RunFolder};
-use super::{execute, go_on, report};
+use super::{Resume, execute, go_on, report};
 use crate::experiment::results::{self, Found};
 use aarl_agent::Taker;
 use aarl_agent::run_file::TakerRunFile;
@@ -47,7 +47,8 @@ pub fn main(run: &Path, quiet: bool) -> anyhow::Result<ExitCode> {
     let chosen = newest_complete(run, &config)?;
     let _progress = crate::progress::RunProgress::start(run, config.cycles(), quiet);
     let outcome = match chosen {
-        Some(cycle) => {
+        Some(from) => {
+            let cycle = from.cycle;
             eprintln!(
                 "aarl run: resuming {} from its checkpoint at cycle {cycle} ({:.2} of {:.2} \
                  simulated hours)",
@@ -56,25 +57,14 @@ pub fn main(run: &Path, quiet: bool) -> anyhow::Result<ExitCode> {
                 config.hours
             );
             forget_after(run, &config, cycle)?;
-            go_on(&config, run, &interrupted, Some(cycle))?
+            go_on(&config, run, &interrupted, Some(from))?
         }
         None => {
             eprintln!(
                 "aarl run: {} has no complete checkpoint; starting the run afresh there",
                 run.display()
             );
-            for name in folder::RUN_FILES {
-                let path = run.join(name);
-                if *name == "config.toml" || !path.exists() {
-                    continue;
-                }
-                let removed = if path.is_dir() {
-                    std::fs::remove_dir_all(&path)
-                } else {
-                    std::fs::remove_file(&path)
-                };
-                removed.with_context(|| path.display().to_string())?;
-            }
+            folder::remove_run_files(run, &["config.toml"])?;
             execute(&config, run, &interrupted)?
         }
     };
@@ -93,15 +83,20 @@ fn load_config(path: &Path) -> anyhow::Result<RunConfig> {
     Ok(config)
 }
 
-/// The cycle of the newest complete checkpoint in `run`, telling the user about each newer
-/// one that is not.
-fn newest_complete(run: &Path, config: &RunConfig) -> anyhow::Result<Option<u64>> {
+/// The newest complete checkpoint in `run`, telling the user about each newer one that is
+/// not.
+fn newest_complete(run: &Path, config: &RunConfig) -> anyhow::Result<Option<Resume>> {
     let config_path = run.join("config.toml");
     let crc = checkpoint::config_crc32(&config_path)
         .with_context(|| config_path.display().to_string())?;
     for cycle in checkpoint::cycles(run, Writer::Server) {
         match check(run, config, crc, cycle) {
-            Ok(()) => return Ok(Some(cycle)),
+            Ok(wall_seconds) => {
+                return Ok(Some(Resume {
+                    cycle,
+                    wall_seconds,
+                }));
+            }
             Err(e) => eprintln!(
                 "aarl run: the checkpoint at cycle {cycle} cannot be used ({e:#}); trying an \
                  earlier one"
@@ -111,8 +106,9 @@ fn newest_complete(run: &Path, config: &RunConfig) -> anyhow::Result<Option<u64>
     Ok(None)
 }
 
-/// Whether every part of the checkpoint at `cycle` is there, sound and this run's.
-fn check(run: &Path, config: &RunConfig, crc: u32, cycle: u64) -> anyhow::Result<()> {
+/// Whether every part of the checkpoint at `cycle` is there, sound and this run's; returns the
+/// wall time it recorded.
+fn check(run: &Path, config: &RunConfig, crc: u32, cycle: u64) -> anyhow::Result<f64> {
     let server = ServerCheckpoint::load(run, cycle)?;
     if server.config_crc != crc {
         anyhow::bail!("config.toml changed since it was taken");
@@ -137,8 +133,9 @@ fn check(run: &Path, config: &RunConfig, crc: u32, cycle: u64) -> anyhow::Result
     if kwy_len < server.kwy_len {
         anyhow::bail!("{} is shorter than at the checkpoint", kwy.display());
     }
+    let wall_seconds = server.report.wall_seconds;
     if config.strategy == Strategy::Keepaway {
-        return Ok(());
+        return Ok(wall_seconds);
     }
     let file = TakerRunFile::load(&run.join("config.toml"))?;
     let arguments = file.argument_set()?;
@@ -146,7 +143,7 @@ fn check(run: &Path, config: &RunConfig, crc: u32, cycle: u64) -> anyhow::Result
         let mut taker = Taker::new(&file.setup(me, &arguments))?;
         aarl_agent::resume::restore(&mut taker, run, cycle, crc)?;
     }
-    Ok(())
+    Ok(wall_seconds)
 }
 
 /// Removes what the crashed part wrote after the checkpoint at `cycle` that the resumed run

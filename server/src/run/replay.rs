@@ -333,10 +333,11 @@ impl Recorder {
         }
     }
 
-    fn restart(&mut self, world: &World) {
+    /// Empties the buffer (keeping its capacity) for episode `episode` reset at `start_cycle`.
+    fn restart(&mut self, episode: u64, start_cycle: u64) {
         let c = &mut self.current;
-        c.episode = world.episode();
-        c.start_cycle = world.cycle() - world.episode_cycle();
+        c.episode = episode;
+        c.start_cycle = start_cycle;
         c.frames.clear();
         c.decision_cycles.clear();
         c.views.clear();
@@ -347,7 +348,7 @@ impl Recorder {
 
 impl crate::run::episodes::EpisodeSink for Recorder {
     fn begin(&mut self, world: &World) -> io::Result<()> {
-        self.restart(world);
+        self.restart(world.episode(), world.cycle() - world.episode_cycle());
         // A resumed run starts mid-episode: that episode's earlier cycles are not known here,
         // so it is not recorded (its frames would not start at the reset); the ones after it
         // are.
@@ -401,14 +402,7 @@ impl crate::run::episodes::EpisodeSink for Recorder {
             }
         }
         // The next episode starts at this cycle; its reset frame comes with the next cycle().
-        let c = &mut self.current;
-        c.episode = r.episode + 1;
-        c.start_cycle = r.end_cycle;
-        c.frames.clear();
-        c.decision_cycles.clear();
-        c.views.clear();
-        c.actions.clear();
-        c.digests.clear();
+        self.restart(r.episode + 1, r.end_cycle);
         Ok(())
     }
 

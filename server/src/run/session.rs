@@ -128,14 +128,7 @@ pub fn run(
                         ..report
                     };
                     let exchange = link.as_deref().and_then(|l| l.exchange_record());
-                    match c.save(world, &now, stats, exchange) {
-                        Ok(()) => true,
-                        // A run is worth more than its checkpoint: go on without this one.
-                        Err(e) => {
-                            tracing::warn!("checkpoint at cycle {} failed: {e}", world.cycle());
-                            false
-                        }
-                    }
+                    save_checkpoint(c, world, &now, stats, exchange)
                 }
                 _ => false,
             };
@@ -214,6 +207,24 @@ pub fn run(
         }
     }
     Ok(report)
+}
+
+/// Writes the server's half of a checkpoint; whether it was written. A run is worth more than
+/// its checkpoint: a failed one is a warning, and the run goes on without it.
+fn save_checkpoint(
+    c: &mut Checkpointer,
+    world: &World,
+    report: &SessionReport,
+    stats: &EpisodeStats,
+    exchange: Option<StatsRecord>,
+) -> bool {
+    match c.save(world, report, stats, exchange) {
+        Ok(()) => true,
+        Err(e) => {
+            tracing::warn!("checkpoint at cycle {} failed: {e}", world.cycle());
+            false
+        }
+    }
 }
 
 #[cfg(test)]
