@@ -25,6 +25,9 @@ pub struct TakerRunFile {
     pub learner: LearnerConfig,
     pub shaping: ShapingConfig,
     pub runtime: RuntimeConfig,
+    /// 100 ms cycles instead of lock-step: a teammate late past the exchange deadline is
+    /// given up for that decision instead of failing the run.
+    pub realtime: bool,
     /// CRC-32 of the file as read (checkpoints record it).
     #[serde(skip)]
     pub config_crc: u32,
@@ -42,6 +45,7 @@ impl Default for TakerRunFile {
             learner: LearnerConfig::default(),
             shaping: ShapingConfig::default(),
             runtime: RuntimeConfig::default(),
+            realtime: false,
             config_crc: 0,
         }
     }

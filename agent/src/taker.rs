@@ -63,6 +63,10 @@ pub struct TakerCounters {
     /// Decisions where this taker's recommended action differed from what a perfect exchange
     /// would have given it.
     pub recommendation_differs: u64,
+    /// Real time: teammate deliveries this taker stopped waiting for at its exchange deadline
+    /// (`[runtime] exchange_deadline_ms`); the `[exchange]` fallback stood in for them.
+    #[serde(default)]
+    pub deliveries_given_up: u64,
 }
 
 /// A taker could not act on an observation.
@@ -112,6 +116,10 @@ pub struct Taker {
     shaping: Option<Box<dyn Shaping>>,
     /// The imperfect channel, when there is one (`None`: every delivery arrives on time).
     channel: Option<Channel>,
+    /// What stands in for a teammate's arguments that did not arrive in time (real time).
+    fallback: Fallback,
+    /// Teammates given up on for the current decision (bit per taker).
+    given_up: u16,
     step_reward: f64,
     end_reward: f64,
     observed: Option<Observed>,
@@ -167,6 +175,8 @@ impl Taker {
             learner,
             shaping: shaping::for_strategy(strategy, setup.arguments.c, setup.shaping),
             channel,
+            fallback: setup.channel.fallback,
+            given_up: 0,
             step_reward: setup.learner.step_reward,
             end_reward: setup.learner.end_reward,
             observed: None,
@@ -253,6 +263,7 @@ impl Taker {
             own_bits,
         });
         self.inbox = [ArgumentBits::default(); MAX_TAKERS];
+        self.given_up = 0;
         self.exchanges_arguments()
             .then(|| ArgumentMsg::new(header, own_bits))
     }
@@ -273,6 +284,35 @@ impl Taker {
             self.inbox[sender] = *bits;
         }
         valid
+    }
+
+    /// Real time: teammate `sender`'s arguments did not come by the exchange deadline; the
+    /// decision uses the `[exchange]` fallback for them (and is flagged as having fallen back).
+    pub fn give_up(&mut self, sender: usize) {
+        if sender < self.takers && sender != self.me && self.given_up & (1 << sender) == 0 {
+            self.given_up |= 1 << sender;
+            self.counters.deliveries_given_up += 1;
+        }
+    }
+
+    /// Fills in the teammates given up on with the fallback's arguments.
+    fn stand_in_for_given_up(&mut self, obs: &Observed) -> u32 {
+        let (Some(engine), true) = (&self.engine, self.given_up != 0) else {
+            return 0;
+        };
+        for s in (0..self.takers).filter(|s| self.given_up & (1 << s) != 0) {
+            self.inbox[s] = match self.fallback {
+                Fallback::Local => engine.applicable(&obs.features, s),
+                Fallback::Last => self
+                    .channel
+                    .as_ref()
+                    .and_then(|c| c.last(s, obs.header.episode))
+                    .unwrap_or_default(),
+                Fallback::None => ArgumentBits::default(),
+            };
+        }
+        self.counters.fallback_decisions += 1;
+        ActionMsg::FELL_BACK
     }
 
     /// Second half of a decision: decides from the observation and the accepted teammates'
@@ -336,9 +376,10 @@ impl Taker {
     /// The action (with `MarkKeeper` by rank), the digest of the grounded extension and the
     /// [`ActionMsg`] flags.
     fn decide(&mut self, obs: &Observed) -> Result<(TakerAction, u64, u32), TakerError> {
+        let gave_up = self.stand_in_for_given_up(obs);
         let channelled = self.channel.is_some().then(|| self.through_channel(obs));
         self.counters.decisions += 1;
-        let flags = channelled.map_or(0, |(_, f)| f);
+        let flags = channelled.map_or(0, |(_, f)| f) | gave_up;
         let (recommended, grounded_digest) = match &mut self.engine {
             Some(engine) => {
                 let mut union = match self.exchange {
@@ -491,6 +532,38 @@ mod tests {
         assert_eq!(local.observe(&obs[0]), None, "a local taker sends nothing");
         assert!(!local.accept(1, &msgs[1].bits), "and accepts nothing");
         assert_eq!(local.step().unwrap(), d0);
+    }
+
+    #[test]
+    fn a_teammate_given_up_on_is_replaced_by_the_local_fallback() {
+        // The default fallback is `local`: the missing arguments are derived from my own view,
+        // so with the same view the decision is the perfect exchange's, flagged as fallen back.
+        let obs = [observation(0), observation(1)];
+        let mut t = [
+            taker(Strategy::HandCoded, Exchange::Arguments, 0),
+            taker(Strategy::HandCoded, Exchange::Arguments, 1),
+        ];
+        let m1 = t[1].observe(&obs[1]).unwrap();
+        t[0].observe(&obs[0]).unwrap();
+        t[0].accept(1, &m1.bits);
+        let perfect = t[0].step().unwrap();
+        assert_eq!(perfect.flags, 0);
+        t[0].observe(&obs[0]).unwrap();
+        t[0].give_up(1);
+        t[0].give_up(1);
+        t[0].give_up(0);
+        let fell_back = t[0].step().unwrap();
+        assert_eq!(fell_back.flags, ActionMsg::FELL_BACK);
+        assert_eq!(
+            (fell_back.action, fell_back.grounded_digest),
+            (perfect.action, perfect.grounded_digest)
+        );
+        let c = t[0].counters();
+        assert_eq!((c.deliveries_given_up, c.fallback_decisions), (1, 1));
+        // The next decision starts with nobody given up.
+        t[0].observe(&obs[0]).unwrap();
+        t[0].accept(1, &m1.bits);
+        assert_eq!(t[0].step().unwrap().flags, 0);
     }
 
     #[test]

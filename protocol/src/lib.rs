@@ -12,6 +12,7 @@ pub mod checkpoint;
 #[cfg(feature = "fuzz")]
 pub mod fuzz;
 mod message;
+pub mod net;
 mod observation;
 #[cfg(feature = "process")]
 pub mod process;
@@ -21,6 +22,8 @@ pub mod seed;
 pub mod service;
 pub mod shm;
 mod strategy;
+pub mod transport;
+pub mod wire;
 
 pub use action::{ActionCodeError, EndReason, TakerAction};
 pub use message::{

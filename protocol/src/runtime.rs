@@ -22,6 +22,11 @@ pub struct RuntimeConfig {
     /// Without `checkpoint_episodes`: checkpoint every this many seconds of wall time (a
     /// minute loses at most a minute of a crashed run); 0 with both means never.
     pub checkpoint_seconds: u64,
+    /// Real time only: how long a taker waits for its teammates' arguments after its
+    /// observation arrived before it decides without the missing ones (their `[exchange]`
+    /// fallback stands in, counted as given up). Half a 100 ms cycle leaves the other half to
+    /// decide and for the action to reach the server before the cycle ends.
+    pub exchange_deadline_ms: u64,
 }
 
 impl Default for RuntimeConfig {
@@ -32,6 +37,7 @@ impl Default for RuntimeConfig {
             handshake_timeout_ms: 30_000,
             checkpoint_episodes: 0,
             checkpoint_seconds: 60,
+            exchange_deadline_ms: 50,
         }
     }
 }
@@ -89,6 +95,12 @@ impl RuntimeConfig {
             self.checkpoint_seconds,
             0..=31_536_000,
             "0 (never) to 31536000 seconds",
+        )?;
+        check(
+            "exchange_deadline_ms",
+            self.exchange_deadline_ms,
+            1..=99,
+            "1 to 99 milliseconds (within a 100 ms cycle)",
         )
     }
 
@@ -108,6 +120,10 @@ impl RuntimeConfig {
 
     pub fn message_timeout(&self) -> Duration {
         Duration::from_millis(self.message_timeout_ms)
+    }
+
+    pub fn exchange_deadline(&self) -> Duration {
+        Duration::from_millis(self.exchange_deadline_ms)
     }
 
     pub fn handshake_timeout(&self) -> Duration {

@@ -69,6 +69,11 @@ struct Cli {
     /// Go on from the run's checkpoint taken at this cycle (given by `aarl run --resume`).
     #[arg(long, requires = "config")]
     resume_cycle: Option<u64>,
+    /// Serve the run's takers over the network: listen on this Zenoh endpoint, e.g.
+    /// tcp/0.0.0.0:7447, for `aarl-taker --connect`. --run-id then defaults to one derived
+    /// from config.toml and --out to the config's folder.
+    #[arg(long, value_name = "ENDPOINT", requires = "config")]
+    listen: Option<String>,
 }
 
 /// Serves a run of `aarl run`: SIGTERM or SIGINT stop it cooperatively (the takers are told,
@@ -78,6 +83,7 @@ fn serve(
     run_id: u64,
     out: &std::path::Path,
     resume: Option<u64>,
+    listen: Option<&str>,
 ) -> ExitCode {
     let stop = match aarl_protocol::process::stop_flag() {
         Ok(stop) => stop,
@@ -90,7 +96,7 @@ fn serve(
         eprintln!("aarl-server: {e}");
         return ExitCode::from(1);
     }
-    match aarl_server::run::serve::serve(config, run_id, out, &stop, resume) {
+    match aarl_server::run::serve::serve(config, run_id, out, &stop, resume, listen) {
         Ok(stats) => {
             let s = stats.session;
             tracing::info!(
@@ -137,11 +143,29 @@ fn main() -> ExitCode {
     aarl_protocol::process::init_logging();
     let cli = Cli::parse();
     if let Some(config) = &cli.config {
-        let (Some(run_id), Some(out)) = (cli.run_id, &cli.out) else {
-            eprintln!("aarl-server: --config needs --run-id and --out (they come from `aarl run`)");
-            return ExitCode::from(2);
+        let listen = cli.listen.as_deref();
+        let (run_id, out) = match (cli.run_id, &cli.out, listen) {
+            (Some(id), Some(out), _) => (id, out.clone()),
+            (id, out, Some(_)) => {
+                let id = match id.map_or_else(|| aarl_protocol::net::run_id_of_config(config), Ok) {
+                    Ok(id) => id,
+                    Err(e) => {
+                        eprintln!("aarl-server: {}: {e}", config.display());
+                        return ExitCode::from(2);
+                    }
+                };
+                let folder = config.parent().unwrap_or(std::path::Path::new("."));
+                (id, out.clone().unwrap_or_else(|| folder.to_path_buf()))
+            }
+            _ => {
+                eprintln!(
+                    "aarl-server: --config needs --run-id and --out (they come from `aarl run`), \
+                     or --listen ENDPOINT"
+                );
+                return ExitCode::from(2);
+            }
         };
-        return serve(config, run_id, out, cli.resume_cycle);
+        return serve(config, run_id, &out, cli.resume_cycle, listen);
     }
     if !cli.standalone {
         eprintln!(

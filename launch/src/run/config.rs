@@ -21,6 +21,9 @@ pub enum Transport {
     Shm,
     /// The same server and taker code stepped in one process.
     InProcess,
+    /// Separate processes over Zenoh (here on loopback TCP; across hosts with
+    /// `aarl-server --listen` and `aarl-taker --connect`).
+    Zenoh,
 }
 
 impl Transport {
@@ -28,6 +31,7 @@ impl Transport {
         match self {
             Transport::Shm => "shm",
             Transport::InProcess => "in-process",
+            Transport::Zenoh => "zenoh",
         }
     }
 }

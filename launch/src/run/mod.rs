@@ -305,7 +305,9 @@ fn go_on(
     let run_id = new_run_id();
     let end = match config.transport {
         Transport::InProcess => run_in_process(&config_path, run_id, out, interrupted, resume)?,
-        Transport::Shm => run_shm(config, &config_path, run_id, out, interrupted, resume)?,
+        Transport::Shm | Transport::Zenoh => {
+            run_processes(config, &config_path, run_id, out, interrupted, resume)?
+        }
     };
     let Finished {
         session,
@@ -469,7 +471,9 @@ fn last_line(path: &Path) -> Option<String> {
 /// Grace for the cooperative stop before SIGTERM and SIGKILL.
 const STOP_GRACE: Duration = Duration::from_millis(500);
 
-fn run_shm(
+/// The server and the takers as processes of this host, over shared memory or (Zenoh) over
+/// loopback TCP on a port free at the start.
+fn run_processes(
     config: &RunConfig,
     config_path: &Path,
     run_id: u64,
@@ -500,6 +504,13 @@ fn run_shm(
         Err(e) => tracing::warn!("sweeping dead runs' shared-memory files: {e}"),
     }
     claim_domain(run_id).context("recording this run as its domain's owner")?;
+    let endpoint = match config.transport {
+        Transport::Zenoh => Some(
+            aarl_protocol::net::free_loopback_endpoint()
+                .context("finding a free loopback port for Zenoh")?,
+        ),
+        _ => None,
+    };
     // A resumed run's processes add to the logs of the run's earlier part.
     let log = |name: &str| {
         let path = out.join("logs").join(format!("{name}.log"));
@@ -525,6 +536,9 @@ fn run_shm(
         .arg("--out")
         .arg(out)
         .args(&resume_args);
+    if let Some(endpoint) = &endpoint {
+        server.arg("--listen").arg(endpoint);
+    }
     sup.spawn("server", server, log("server")?)
         .context("starting aarl-server")?;
     if let Some(bin) = &taker_bin {
@@ -541,6 +555,9 @@ fn run_shm(
                 .arg("--out")
                 .arg(out)
                 .args(&resume_args);
+            if let Some(endpoint) = &endpoint {
+                taker.arg("--connect").arg(endpoint);
+            }
             sup.spawn(&name, taker, log(&name)?)
                 .with_context(|| format!("starting {name}"))?;
         }

@@ -43,6 +43,10 @@ pub struct RunSummary {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub channel: Option<ChannelSummary>,
     pub deadline_misses: u64,
+    /// Real time: teammate argument deliveries the takers stopped waiting for at their
+    /// exchange deadline (`[runtime] exchange_deadline_ms`), deciding with the fallback.
+    #[serde(default)]
+    pub arguments_given_up: u64,
     pub rejected_messages: u64,
     pub end_reasons: EndCounts,
     pub messages: MessageSummary,
@@ -234,6 +238,11 @@ pub fn summarize(inputs: &SummaryInputs<'_>) -> RunSummary {
         },
         channel: channel_summary(inputs),
         deadline_misses: s.deadline_misses,
+        arguments_given_up: inputs
+            .takers
+            .iter()
+            .map(|t| t.counters.deliveries_given_up)
+            .sum(),
         rejected_messages: inputs.exchange.rejected.total(),
         end_reasons: inputs.episodes.ends(),
         messages: MessageSummary::new(inputs.exchange, s.decisions, c.takers),

@@ -28,11 +28,32 @@ impl IpcError {
     }
 }
 
+/// A Zenoh call failed (the network transport, [`crate::net`]); `detail` is Zenoh's error.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("Zenoh could not {action} `{what}`: {detail}")]
+pub struct NetError {
+    pub action: &'static str,
+    pub what: String,
+    pub detail: String,
+}
+
+impl NetError {
+    pub(crate) fn new(action: &'static str, what: &str, error: impl std::fmt::Display) -> NetError {
+        NetError {
+            action,
+            what: what.to_owned(),
+            detail: error.to_string(),
+        }
+    }
+}
+
 /// Opening a run's domain or a participant's ports failed.
 #[derive(Debug, thiserror::Error)]
 pub enum OpenError {
     #[error(transparent)]
     Ipc(#[from] IpcError),
+    #[error(transparent)]
+    Net(#[from] NetError),
     #[error("{got} takers requested; 1..={MAX_TAKERS} are supported")]
     Takers { got: usize },
     #[error("taker index {me} is outside 0..{takers}")]
@@ -46,6 +67,8 @@ pub enum OpenError {
 pub enum HandshakeError {
     #[error(transparent)]
     Ipc(#[from] IpcError),
+    #[error(transparent)]
+    Net(#[from] NetError),
     #[error("timed out after {waited:?} waiting for the takers' hello: missing taker(s) {missing}")]
     Timeout { missing: TakerSet, waited: Duration },
 }
@@ -55,6 +78,8 @@ pub enum HandshakeError {
 pub enum SendError {
     #[error(transparent)]
     Ipc(#[from] IpcError),
+    #[error(transparent)]
+    Net(#[from] NetError),
     #[error("taker index {me} is outside 0..{takers}")]
     TakerIndex { me: usize, takers: usize },
 }
@@ -64,8 +89,13 @@ pub enum SendError {
 pub enum ReceiveError {
     #[error(transparent)]
     Ipc(#[from] IpcError),
+    #[error(transparent)]
+    Net(#[from] NetError),
     #[error("timed out after {waited:?} waiting for an observation from the server")]
     Timeout { waited: Duration },
+    /// The server's network session closed (it died or its host went away).
+    #[error("the server left the run (its Zenoh session closed)")]
+    ServerLeft,
 }
 
 /// Collecting one cycle's messages from several peers: the server's wait for the takers'
@@ -74,6 +104,8 @@ pub enum ReceiveError {
 pub enum CollectError {
     #[error(transparent)]
     Ipc(#[from] IpcError),
+    #[error(transparent)]
+    Net(#[from] NetError),
     #[error("{what} buffer holds {got} entries but needs {need}")]
     Buffer {
         what: &'static str,
@@ -90,6 +122,21 @@ pub enum CollectError {
         missing: TakerSet,
         waited: Duration,
     },
+    /// Their network sessions closed (Zenoh: the process died or its host went away).
+    #[error(
+        "taker(s) {left} left the run (Zenoh session closed) while {what} of cycle {cycle} were awaited"
+    )]
+    Left {
+        what: &'static str,
+        cycle: u64,
+        left: TakerSet,
+    },
+    /// The server's session closed while a taker waited for its teammates (whose messages it
+    /// relays).
+    #[error(
+        "the server left the run (Zenoh session closed) while {what} of cycle {cycle} were awaited"
+    )]
+    ServerLeft { what: &'static str, cycle: u64 },
     /// The abort flag (see `ServerPorts::abort_on`) was raised while waiting.
     #[error("stopped while waiting for {what} of cycle {cycle}")]
     Aborted { what: &'static str, cycle: u64 },

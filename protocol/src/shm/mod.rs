@@ -9,10 +9,10 @@
 mod domain;
 mod error;
 mod layout;
-mod pending;
-mod server;
+pub(crate) mod pending;
+pub(crate) mod server;
 mod stats;
-mod taker;
+pub(crate) mod taker;
 mod taker_set;
 mod wait;
 
@@ -22,7 +22,9 @@ mod tests;
 pub use domain::{
     Domain, ROOT_BASE, claim_domain, domain_leftovers, remove_domain_resources, sweep_dead_domains,
 };
-pub use error::{CollectError, HandshakeError, IpcError, OpenError, ReceiveError, SendError};
+pub use error::{
+    CollectError, HandshakeError, IpcError, NetError, OpenError, ReceiveError, SendError,
+};
 pub use pending::PENDING_PER_SENDER;
 pub use server::ServerPorts;
 pub use stats::{

@@ -294,29 +294,13 @@ impl<S: ShmService> ServerPorts<S> {
                 cycle,
             });
         }
-        self.stats.actions_received += got.len() as u64;
-        if got == all {
-            if let Some((c, t)) = self.decision
-                && c == cycle
-            {
-                self.stats.record_decision(t.elapsed());
-            }
-            return Ok(());
-        }
-        if ready {
-            return Err(CollectError::Rejected {
-                what: "actions",
-                cycle,
-                rejected,
-            });
-        }
-        self.stats.missed_deadlines += 1;
-        Err(CollectError::Missing {
-            what: "actions",
-            cycle,
-            missing: all.minus(got),
-            waited: start.elapsed(),
-        })
+        let decision = self.decision;
+        actions_outcome(
+            (got, rejected, all),
+            (cycle, start, decision),
+            ready,
+            &mut self.stats,
+        )
     }
 
     /// Ends every wait for the takers early once `flag` is raised (the process's stop flag),
@@ -343,6 +327,40 @@ impl<S: ShmService> ServerPorts<S> {
         }
         Ok(())
     }
+}
+
+/// How a collection of the takers' actions for `cycle` (begun at `start`; the decision's
+/// first observation went out at `decision`) ended: all came, some were rejected, or some are
+/// missing (`ready` false: at the deadline).
+pub(crate) fn actions_outcome(
+    (got, rejected, all): (TakerSet, TakerSet, TakerSet),
+    (cycle, start, decision): (u64, Instant, Option<(u64, Instant)>),
+    ready: bool,
+    stats: &mut ExchangeStats,
+) -> Result<(), CollectError> {
+    stats.actions_received += got.len() as u64;
+    if got == all {
+        if let Some((c, t)) = decision
+            && c == cycle
+        {
+            stats.record_decision(t.elapsed());
+        }
+        return Ok(());
+    }
+    if ready {
+        return Err(CollectError::Rejected {
+            what: "actions",
+            cycle,
+            rejected,
+        });
+    }
+    stats.missed_deadlines += 1;
+    Err(CollectError::Missing {
+        what: "actions",
+        cycle,
+        missing: all.minus(got),
+        waited: start.elapsed(),
+    })
 }
 
 fn drain_hellos<S: Service>(
@@ -408,32 +426,43 @@ fn drain_actions<S: Service>(
     {
         let msg = *sample;
         drop(sample);
-        if let Err(e) = msg.header.check(run_id, cycle) {
-            stats.reject(&e);
-            continue;
-        }
-        let sender = msg.header.sender as usize;
-        if sender >= takers {
-            stats.reject(&MessageError::Sender {
-                got: msg.header.sender,
-            });
-            continue;
-        }
-        if got.contains(sender) {
-            stats.reject(&MessageError::Duplicate {
-                sender: msg.header.sender,
-                cycle,
-            });
-            continue;
-        }
-        if let Err(e) = TakerAction::from_code(msg.action, takers) {
-            stats.reject(&e.into());
-            *rejected = rejected.with(sender);
-            continue;
-        }
-        out[sender] = msg;
-        *got = got.with(sender);
-        *rejected = rejected.without(sender);
+        accept_action(&msg, (run_id, takers, cycle), (got, rejected), out, stats);
     }
     Ok(())
+}
+
+/// Checks one action message while collecting `cycle`: stored in `out[sender]` or rejected.
+pub(crate) fn accept_action(
+    msg: &ActionMsg,
+    (run_id, takers, cycle): (u64, usize, u64),
+    (got, rejected): (&mut TakerSet, &mut TakerSet),
+    out: &mut [ActionMsg],
+    stats: &mut ExchangeStats,
+) {
+    if let Err(e) = msg.header.check(run_id, cycle) {
+        stats.reject(&e);
+        return;
+    }
+    let sender = msg.header.sender as usize;
+    if sender >= takers {
+        stats.reject(&MessageError::Sender {
+            got: msg.header.sender,
+        });
+        return;
+    }
+    if got.contains(sender) {
+        stats.reject(&MessageError::Duplicate {
+            sender: msg.header.sender,
+            cycle,
+        });
+        return;
+    }
+    if let Err(e) = TakerAction::from_code(msg.action, takers) {
+        stats.reject(&e.into());
+        *rejected = rejected.with(sender);
+        return;
+    }
+    out[sender] = *msg;
+    *got = got.with(sender);
+    *rejected = rejected.without(sender);
 }

@@ -24,10 +24,12 @@ pub enum RejectReason {
     Overflow,
     /// A flag byte outside 0/1.
     Flag,
+    /// A network frame that does not decode (`wire`), or a key that names no participant.
+    Undecodable,
 }
 
 impl RejectReason {
-    pub const ALL: [RejectReason; 13] = [
+    pub const ALL: [RejectReason; 14] = [
         RejectReason::Version,
         RejectReason::Run,
         RejectReason::Stale,
@@ -41,6 +43,7 @@ impl RejectReason {
         RejectReason::Duplicate,
         RejectReason::Overflow,
         RejectReason::Flag,
+        RejectReason::Undecodable,
     ];
 
     pub const fn as_str(self) -> &'static str {
@@ -58,6 +61,7 @@ impl RejectReason {
             RejectReason::Duplicate => "duplicate",
             RejectReason::Overflow => "overflow",
             RejectReason::Flag => "flag",
+            RejectReason::Undecodable => "undecodable",
         }
     }
 }
@@ -135,6 +139,11 @@ pub struct ExchangeStats {
     pub argument_messages_sent: u64,
     /// Valid teammate messages used (deliveries).
     pub argument_messages_received: u64,
+    /// Bytes of those deliveries as encoded frames (network transport; 0 over shared memory,
+    /// which copies the fixed struct).
+    pub argument_wire_bytes: u64,
+    /// Bytes of every frame this participant sent (network transport; 0 over shared memory).
+    pub wire_bytes_sent: u64,
     pub actions_sent: u64,
     pub actions_received: u64,
     pub control_messages_received: u64,
@@ -155,6 +164,8 @@ impl Default for ExchangeStats {
             observation_gaps: 0,
             argument_messages_sent: 0,
             argument_messages_received: 0,
+            argument_wire_bytes: 0,
+            wire_bytes_sent: 0,
             actions_sent: 0,
             actions_received: 0,
             control_messages_received: 0,
@@ -193,6 +204,9 @@ impl ExchangeStats {
 
     /// Bytes of argument payload delivered to teammates.
     pub fn argument_payload_bytes(&self) -> u64 {
+        if self.argument_wire_bytes > 0 {
+            return self.argument_wire_bytes;
+        }
         self.argument_messages_received * std::mem::size_of::<ArgumentMsg>() as u64
     }
 
@@ -203,6 +217,8 @@ impl ExchangeStats {
         self.observation_gaps += other.observation_gaps;
         self.argument_messages_sent += other.argument_messages_sent;
         self.argument_messages_received += other.argument_messages_received;
+        self.argument_wire_bytes += other.argument_wire_bytes;
+        self.wire_bytes_sent += other.wire_bytes_sent;
         self.actions_sent += other.actions_sent;
         self.actions_received += other.actions_received;
         self.control_messages_received += other.control_messages_received;
@@ -225,6 +241,8 @@ impl ExchangeStats {
             observation_gaps: self.observation_gaps,
             argument_messages_sent: self.argument_messages_sent,
             argument_messages_received: self.argument_messages_received,
+            argument_wire_bytes: self.argument_wire_bytes,
+            wire_bytes_sent: self.wire_bytes_sent,
             actions_sent: self.actions_sent,
             actions_received: self.actions_received,
             control_messages_received: self.control_messages_received,
@@ -242,6 +260,8 @@ impl ExchangeStats {
             observation_gaps: record.observation_gaps,
             argument_messages_sent: record.argument_messages_sent,
             argument_messages_received: record.argument_messages_received,
+            argument_wire_bytes: record.argument_wire_bytes,
+            wire_bytes_sent: record.wire_bytes_sent,
             actions_sent: record.actions_sent,
             actions_received: record.actions_received,
             control_messages_received: record.control_messages_received,
@@ -279,6 +299,10 @@ pub struct StatsRecord {
     pub observation_gaps: u64,
     pub argument_messages_sent: u64,
     pub argument_messages_received: u64,
+    #[serde(default)]
+    pub argument_wire_bytes: u64,
+    #[serde(default)]
+    pub wire_bytes_sent: u64,
     pub actions_sent: u64,
     pub actions_received: u64,
     pub control_messages_received: u64,
@@ -320,6 +344,10 @@ pub struct MessageSummary {
     pub argument_payload_bytes: u64,
     /// Delivered argument bytes per decision and taker ((N−1) × message size in lock-step).
     pub bytes_per_decision_per_taker: f64,
+    /// Payload of one delivery: the 72-byte struct over shared memory, the
+    /// encoded frame (`wire`) over Zenoh, whose framing and TCP/IP headers come on top.
+    #[serde(default)]
+    pub payload_bytes_per_delivery: f64,
     pub exchange_latency_us: LatencySummary,
     pub decision_latency_us: LatencySummary,
 }
@@ -333,6 +361,10 @@ impl MessageSummary {
             argument_messages: merged.argument_messages_received,
             argument_payload_bytes: bytes,
             bytes_per_decision_per_taker: if per > 0.0 { bytes as f64 / per } else { 0.0 },
+            payload_bytes_per_delivery: match merged.argument_messages_received {
+                0 => 0.0,
+                n => bytes as f64 / n as f64,
+            },
             exchange_latency_us: LatencySummary::from_ns(&merged.exchange_latency_ns),
             decision_latency_us: LatencySummary::from_ns(&merged.decision_latency_ns),
         }

@@ -381,31 +381,8 @@ impl<S: ShmService> TakerPorts<S> {
                 cycle,
             });
         }
-        if done.got == need {
-            let t0 = match self.arguments_sent {
-                Some((c, t)) if c == cycle => t,
-                _ => start,
-            };
-            self.stats.record_exchange(t0.elapsed());
-            return Ok(());
-        }
-        let missing = need.minus(done.got).minus(done.rejected);
-        if missing.is_empty() {
-            return Err(CollectError::Rejected {
-                what: "arguments",
-                cycle,
-                rejected: done.rejected,
-            });
-        }
-        if !ready {
-            self.stats.missed_deadlines += 1;
-        }
-        Err(CollectError::Missing {
-            what: "arguments",
-            cycle,
-            missing,
-            waited: start.elapsed(),
-        })
+        let sent = self.arguments_sent;
+        arguments_outcome(done, need, (cycle, start, sent), ready, &mut self.stats)
     }
 
     /// Ends every wait for the teammates early once `flag` is raised (the process's stop
@@ -429,10 +406,10 @@ impl<S: ShmService> TakerPorts<S> {
 }
 
 #[derive(Debug, Clone, Copy)]
-struct ObsContext {
-    run_id: u64,
-    me: usize,
-    takers: usize,
+pub(crate) struct ObsContext {
+    pub(crate) run_id: u64,
+    pub(crate) me: usize,
+    pub(crate) takers: usize,
 }
 
 /// Takes the next valid observation off the queue (later ones stay queued).
@@ -463,7 +440,7 @@ fn next_observation<S: Service>(
     Ok(false)
 }
 
-fn check_observation(
+pub(crate) fn check_observation(
     obs: &Observation,
     ctx: ObsContext,
     last_cycle: Option<u64>,
@@ -517,22 +494,59 @@ fn drain_stop<S: Service>(
     Ok(stop)
 }
 
+/// How a collection of the teammates' arguments for `cycle` (begun at `start`; this taker
+/// published its own at `sent`) ended: all came, some were rejected, or some are missing
+/// (`ready` false: at the deadline).
+pub(crate) fn arguments_outcome(
+    done: Done,
+    need: TakerSet,
+    (cycle, start, sent): (u64, Instant, Option<(u64, Instant)>),
+    ready: bool,
+    stats: &mut ExchangeStats,
+) -> Result<(), CollectError> {
+    if done.got == need {
+        let t0 = match sent {
+            Some((c, t)) if c == cycle => t,
+            _ => start,
+        };
+        stats.record_exchange(t0.elapsed());
+        return Ok(());
+    }
+    let missing = need.minus(done.got).minus(done.rejected);
+    if missing.is_empty() {
+        return Err(CollectError::Rejected {
+            what: "arguments",
+            cycle,
+            rejected: done.rejected,
+        });
+    }
+    if !ready {
+        stats.missed_deadlines += 1;
+    }
+    Err(CollectError::Missing {
+        what: "arguments",
+        cycle,
+        missing,
+        waited: start.elapsed(),
+    })
+}
+
 /// Which teammates are settled for the cycle being collected.
 #[derive(Debug, Clone, Copy, Default)]
-struct Done {
-    got: TakerSet,
-    rejected: TakerSet,
+pub(crate) struct Done {
+    pub(crate) got: TakerSet,
+    pub(crate) rejected: TakerSet,
     /// Already past this cycle (their next message is for a later one).
-    skipped: TakerSet,
+    pub(crate) skipped: TakerSet,
 }
 
 impl Done {
-    fn settled(&self) -> TakerSet {
+    pub(crate) fn settled(&self) -> TakerSet {
         self.got.union(self.rejected).union(self.skipped)
     }
 }
 
-fn take(
+pub(crate) fn take(
     sender: usize,
     bits: ArgumentBits,
     accept: &mut impl FnMut(u32, &ArgumentBits) -> bool,
@@ -564,38 +578,58 @@ fn drain_arguments<S: Service>(
     {
         let msg = *sample;
         drop(sample);
-        if let Err(e) = msg.header.check_origin(run_id) {
-            stats.reject(&e);
-            continue;
-        }
-        if msg.header.sender as usize != j {
-            stats.reject(&MessageError::Sender {
-                got: msg.header.sender,
-            });
-            continue;
-        }
-        let c = msg.header.cycle;
-        if c < cycle {
-            stats.reject(&MessageError::Stale {
-                got: c,
-                expected: cycle,
-            });
-            continue;
-        }
-        if c > cycle {
-            match pending.push(c, msg.bits) {
-                Push::Stored => {}
-                Push::Duplicate => stats.reject(&MessageError::Duplicate {
-                    sender: msg.header.sender,
-                    cycle: c,
-                }),
-                Push::DroppedOldest => stats.rejected.count(RejectReason::Overflow),
-            }
-            done.skipped = done.skipped.with(j);
+        if route_argument(&msg, (run_id, j, cycle), pending, accept, done, stats) {
             return Ok(());
         }
-        take(j, msg.bits, accept, done, stats);
-        return Ok(());
     }
     Ok(())
+}
+
+/// Checks one message of sender `j` while collecting `cycle`: used now, kept for a later
+/// cycle, or rejected. True once `j` is settled for `cycle` (stop reading its queue).
+pub(crate) fn route_argument(
+    msg: &ArgumentMsg,
+    (run_id, j, cycle): (u64, usize, u64),
+    pending: &mut Pending,
+    accept: &mut impl FnMut(u32, &ArgumentBits) -> bool,
+    done: &mut Done,
+    stats: &mut ExchangeStats,
+) -> bool {
+    if let Err(e) = msg.header.check_origin(run_id) {
+        stats.reject(&e);
+        return false;
+    }
+    if msg.header.sender as usize != j {
+        stats.reject(&MessageError::Sender {
+            got: msg.header.sender,
+        });
+        return false;
+    }
+    let c = msg.header.cycle;
+    if c < cycle {
+        stats.reject(&MessageError::Stale {
+            got: c,
+            expected: cycle,
+        });
+        return false;
+    }
+    if c > cycle {
+        keep_early(pending, msg, stats);
+        done.skipped = done.skipped.with(j);
+        return true;
+    }
+    take(j, msg.bits, accept, done, stats);
+    true
+}
+
+/// Keeps a message for a later cycle than the one being collected.
+pub(crate) fn keep_early(pending: &mut Pending, msg: &ArgumentMsg, stats: &mut ExchangeStats) {
+    match pending.push(msg.header.cycle, msg.bits) {
+        Push::Stored => {}
+        Push::Duplicate => stats.reject(&MessageError::Duplicate {
+            sender: msg.header.sender,
+            cycle: msg.header.cycle,
+        }),
+        Push::DroppedOldest => stats.rejected.count(RejectReason::Overflow),
+    }
 }

@@ -45,6 +45,10 @@ impl TakerSet {
         TakerSet(self.0 & !other.0)
     }
 
+    pub fn intersect(self, other: TakerSet) -> TakerSet {
+        TakerSet(self.0 & other.0)
+    }
+
     pub fn union(self, other: TakerSet) -> TakerSet {
         TakerSet(self.0 | other.0)
     }

@@ -7,16 +7,18 @@ use crate::run::checkpoint::{Checkpointer, ServerCheckpoint};
 use crate::run::episodes::{
     EpisodeStats, EpisodeWriter, KwyWriter, TraceWriter, write_json_atomic,
 };
+use crate::run::ports_link::PortsLink;
 use crate::run::replay::{RecordSelection, Recorder};
 use crate::run::run_file::ServerRunFile;
 use crate::run::session::{self, SessionError, SessionOptions, SessionReport, TakerLink};
-use crate::run::shm_link::ShmLink;
 use crate::{ConfigError, TakerControl, World, WorldConfig};
 use aarl_protocol::RunFileError;
 use aarl_protocol::checkpoint::{CheckpointEvery, CheckpointFileError};
+use aarl_protocol::net::NetServerPorts;
 use aarl_protocol::shm::{
-    Domain, HandshakeError, OpenError, ServerPorts, StatsRecord, WaitStrategy, ipc,
+    Domain, ExchangeStats, HandshakeError, OpenError, ServerPorts, StatsRecord, WaitStrategy, ipc,
 };
+use aarl_protocol::transport::ServerTransport;
 use serde::{Deserialize, Serialize};
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
@@ -229,16 +231,18 @@ fn cut_back(
     Ok(BufWriter::new(file))
 }
 
-/// The `aarl-server` process of `aarl run --transport shm`: the run's `config.toml` in, the
-/// takers over iceoryx2, `episodes.csv` and the server's counters (`logs/server-stats.json`)
-/// out; with `resume`, it goes on from the checkpoint taken at that cycle. Returns when the
-/// run is over (or `stop` was raised).
+/// The `aarl-server` process of `aarl run` (`--transport shm` or `zenoh`): the run's
+/// `config.toml` in, the takers over iceoryx2 (or, with `listen`, over Zenoh on that
+/// endpoint), `episodes.csv` and the server's counters (`logs/server-stats.json`) out; with
+/// `resume`, it goes on from the checkpoint taken at that cycle. Returns when the run is over
+/// (or `stop` was raised).
 pub fn serve(
     config: &Path,
     run_id: u64,
     out: &Path,
     stop: &Arc<AtomicBool>,
     resume: Option<u64>,
+    listen: Option<&str>,
 ) -> Result<ServerStats, ServeError> {
     let file = ServerRunFile::load(config)?;
     let world = file.world_config(run_id);
@@ -251,20 +255,33 @@ pub fn serve(
     let (session, exchange) = if world.taker_control == TakerControl::Keepaway {
         (serve_session(&setup, None)?.session, None)
     } else {
-        let domain = Domain::new(run_id)?;
-        let wait = WaitStrategy::spin_then_block(file.runtime.spin());
-        let mut ports = ServerPorts::<ipc::Service>::create(&domain, world.takers, wait)?;
-        ports.abort_on(Arc::clone(stop));
-        tracing::info!(takers = world.takers, "waiting for the takers");
-        ports.wait_for_takers(file.runtime.handshake_timeout())?;
-        tracing::info!("all takers connected; running to cycle {}", setup.cycles);
-        let mut link = ShmLink::new(ports, file.runtime.message_timeout());
-        let served = serve_session(&setup, Some(&mut link))?;
-        let mut exchange = link.ports().stats().clone();
+        let handshake = file.runtime.handshake_timeout();
+        let timeout = file.runtime.message_timeout();
+        let (session, mut exchange) = match listen {
+            Some(endpoint) => {
+                let mut ports = NetServerPorts::open(endpoint, run_id, world.takers)?;
+                ports.abort_on(Arc::clone(stop));
+                tracing::info!(
+                    takers = world.takers,
+                    "listening on {endpoint} (run id {run_id:016x}); waiting for the takers"
+                );
+                ports.wait_for_takers(handshake)?;
+                serve_over(&setup, ports, timeout)?
+            }
+            None => {
+                let domain = Domain::new(run_id)?;
+                let wait = WaitStrategy::spin_then_block(file.runtime.spin());
+                let mut ports = ServerPorts::<ipc::Service>::create(&domain, world.takers, wait)?;
+                ports.abort_on(Arc::clone(stop));
+                tracing::info!(takers = world.takers, "waiting for the takers");
+                ports.wait_for_takers(handshake)?;
+                serve_over(&setup, ports, timeout)?
+            }
+        };
         if let Some(prior) = resumed.as_ref().and_then(|c| c.exchange.as_ref()) {
-            exchange.merge(&aarl_protocol::shm::ExchangeStats::from_record(prior));
+            exchange.merge(&ExchangeStats::from_record(prior));
         }
-        (served.session, Some(exchange.to_record()))
+        (session, Some(exchange.to_record()))
     };
     let server_stats = ServerStats { session, exchange };
     let path = stats_path(out);
@@ -277,4 +294,17 @@ pub fn serve(
     }
     write_json_atomic(&path, &server_stats).map_err(io(&path))?;
     Ok(server_stats)
+}
+
+/// The session over a transport's ports once every taker said hello; returns what the
+/// server counted and the transport's counters.
+fn serve_over<P: ServerTransport>(
+    setup: &ServeSetup<'_>,
+    ports: P,
+    timeout: std::time::Duration,
+) -> Result<(SessionReport, ExchangeStats), ServeError> {
+    tracing::info!("all takers connected; running to cycle {}", setup.cycles);
+    let mut link = PortsLink::new(ports, timeout);
+    let served = serve_session(setup, Some(&mut link))?;
+    Ok((served.session, link.ports().stats().clone()))
 }

@@ -1,34 +1,35 @@
-//! The takers behind iceoryx2 shared memory: the server's [`TakerLink`] over
-//! [`ServerPorts`].
+//! The takers behind a transport's ports (iceoryx2 shared memory or Zenoh): the server's
+//! [`TakerLink`] over any [`ServerTransport`].
 
 use crate::run::session::{LinkError, TakerLink};
-use aarl_protocol::shm::{CollectError, ServerPorts, Service};
+use aarl_protocol::shm::CollectError;
+use aarl_protocol::transport::ServerTransport;
 use aarl_protocol::{ActionMsg, MAX_TAKERS, Observation};
 use std::time::{Duration, Instant};
 
 #[derive(Debug)]
-pub struct ShmLink<S: Service> {
-    ports: ServerPorts<S>,
+pub struct PortsLink<P> {
+    ports: P,
     timeout: Duration,
     buffer: [ActionMsg; MAX_TAKERS],
 }
 
-impl<S: Service> ShmLink<S> {
+impl<P: ServerTransport> PortsLink<P> {
     /// `timeout` bounds each lock-step wait for the takers' actions.
-    pub fn new(ports: ServerPorts<S>, timeout: Duration) -> ShmLink<S> {
-        ShmLink {
+    pub fn new(ports: P, timeout: Duration) -> PortsLink<P> {
+        PortsLink {
             ports,
             timeout,
             buffer: [ActionMsg::default(); MAX_TAKERS],
         }
     }
 
-    pub fn ports(&self) -> &ServerPorts<S> {
+    pub fn ports(&self) -> &P {
         &self.ports
     }
 }
 
-impl<S: Service> TakerLink for ShmLink<S> {
+impl<P: ServerTransport> TakerLink for PortsLink<P> {
     fn decide(
         &mut self,
         observations: &[Observation],
