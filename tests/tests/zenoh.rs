@@ -42,6 +42,14 @@ fn zenoh_over_loopback_gives_the_episodes_of_shared_memory() {
     let per = m["payload_bytes_per_delivery"].as_f64().unwrap();
     assert!(per > 9.0 && per <= 16.0, "{per} bytes per delivery");
     assert_eq!(a["messages"]["payload_bytes_per_delivery"], 72.0);
+    // On the connections: every observation, argument (in and relayed out) and action with
+    // Zenoh's framing, per decision and taker; more than the payloads, not absurdly more.
+    let tcp = m["tcp_bytes_per_decision_per_taker"].as_f64().unwrap();
+    assert!(
+        tcp > 300.0 && tcp < 2_000.0,
+        "{tcp} bytes per decision per taker"
+    );
+    assert_eq!(a["messages"]["tcp_bytes_per_decision_per_taker"], 0.0);
     assert!(m["exchange_latency_us"]["p50"].as_f64().unwrap() > 0.0);
     assert!(m["decision_latency_us"]["p99"].as_f64().unwrap() > 0.0);
 }

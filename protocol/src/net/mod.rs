@@ -99,6 +99,47 @@ pub fn run_id_of_config(config: &std::path::Path) -> std::io::Result<u64> {
     Ok(crate::seed::mix(0x6161_726c_6e65_7400 ^ u64::from(crc)))
 }
 
+/// Bytes this process's TCP connections have carried so far, both ways (`TCP_INFO`'s
+/// `tcpi_bytes_acked` + `tcpi_bytes_received` over every TCP socket it holds): the frames and
+/// Zenoh's framing and keep-alives, without TCP/IP headers. `None` where the kernel does not
+/// tell.
+pub fn tcp_bytes() -> Option<u64> {
+    let mut total = 0u64;
+    let mut any = false;
+    for entry in std::fs::read_dir("/proc/self/fd").ok()?.flatten() {
+        let is_socket = std::fs::read_link(entry.path())
+            .is_ok_and(|t| t.to_string_lossy().starts_with("socket:"));
+        let Some(fd) = entry
+            .file_name()
+            .to_str()
+            .and_then(|n| n.parse::<i32>().ok())
+        else {
+            continue;
+        };
+        if !is_socket {
+            continue;
+        }
+        // SAFETY: `info` is a plain C struct the kernel fills up to `len` bytes; a descriptor
+        // that is not a TCP socket (or closed meanwhile) makes the call fail, and is skipped.
+        let mut info: libc::tcp_info = unsafe { std::mem::zeroed() };
+        let mut len = std::mem::size_of::<libc::tcp_info>() as libc::socklen_t;
+        let rc = unsafe {
+            libc::getsockopt(
+                fd,
+                libc::IPPROTO_TCP,
+                libc::TCP_INFO,
+                (&raw mut info).cast(),
+                &mut len,
+            )
+        };
+        if rc == 0 {
+            any = true;
+            total += info.tcpi_bytes_acked + info.tcpi_bytes_received;
+        }
+    }
+    any.then_some(total)
+}
+
 /// A loopback TCP endpoint with a port free right now (the OS picks it), for a run whose
 /// processes all live on this host. Another program could take the port before the server
 /// listens; the server then fails to start and says so.

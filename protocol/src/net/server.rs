@@ -281,6 +281,8 @@ impl NetServerPorts {
     /// Tells every taker the run is over, then waits (up to `linger`) for them to leave, so
     /// the stop is delivered before this process closes its connections.
     pub fn stop(&mut self, linger: Duration) -> Result<(), SendError> {
+        // What the run's connections carried, read while they are still open.
+        self.stats.tcp_bytes = super::tcp_bytes().unwrap_or(0);
         let header = Header::new(SERVER_SENDER, self.keys.run_id(), 0, self.last_cycle);
         let msg = ControlMsg::new(header, ControlKind::Stop, self.takers as u32);
         let len = wire::encode_control(&msg, &mut self.buf);

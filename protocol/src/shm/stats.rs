@@ -144,6 +144,9 @@ pub struct ExchangeStats {
     pub argument_wire_bytes: u64,
     /// Bytes of every frame this participant sent (network transport; 0 over shared memory).
     pub wire_bytes_sent: u64,
+    /// The server over the network: what its TCP connections carried both ways (every
+    /// frame of the run passes through it; Zenoh framing included, TCP/IP headers not).
+    pub tcp_bytes: u64,
     pub actions_sent: u64,
     pub actions_received: u64,
     pub control_messages_received: u64,
@@ -166,6 +169,7 @@ impl Default for ExchangeStats {
             argument_messages_received: 0,
             argument_wire_bytes: 0,
             wire_bytes_sent: 0,
+            tcp_bytes: 0,
             actions_sent: 0,
             actions_received: 0,
             control_messages_received: 0,
@@ -219,6 +223,7 @@ impl ExchangeStats {
         self.argument_messages_received += other.argument_messages_received;
         self.argument_wire_bytes += other.argument_wire_bytes;
         self.wire_bytes_sent += other.wire_bytes_sent;
+        self.tcp_bytes += other.tcp_bytes;
         self.actions_sent += other.actions_sent;
         self.actions_received += other.actions_received;
         self.control_messages_received += other.control_messages_received;
@@ -243,6 +248,7 @@ impl ExchangeStats {
             argument_messages_received: self.argument_messages_received,
             argument_wire_bytes: self.argument_wire_bytes,
             wire_bytes_sent: self.wire_bytes_sent,
+            tcp_bytes: self.tcp_bytes,
             actions_sent: self.actions_sent,
             actions_received: self.actions_received,
             control_messages_received: self.control_messages_received,
@@ -262,6 +268,7 @@ impl ExchangeStats {
             argument_messages_received: record.argument_messages_received,
             argument_wire_bytes: record.argument_wire_bytes,
             wire_bytes_sent: record.wire_bytes_sent,
+            tcp_bytes: record.tcp_bytes,
             actions_sent: record.actions_sent,
             actions_received: record.actions_received,
             control_messages_received: record.control_messages_received,
@@ -303,6 +310,8 @@ pub struct StatsRecord {
     pub argument_wire_bytes: u64,
     #[serde(default)]
     pub wire_bytes_sent: u64,
+    #[serde(default)]
+    pub tcp_bytes: u64,
     pub actions_sent: u64,
     pub actions_received: u64,
     pub control_messages_received: u64,
@@ -348,6 +357,11 @@ pub struct MessageSummary {
     /// encoded frame (`wire`) over Zenoh, whose framing and TCP/IP headers come on top.
     #[serde(default)]
     pub payload_bytes_per_delivery: f64,
+    /// Over Zenoh: everything the run's TCP connections carried per decision and taker
+    /// (observations, arguments in and relayed out, actions, Zenoh's framing and keep-alives;
+    /// not TCP/IP headers); 0 over shared memory and in-process.
+    #[serde(default)]
+    pub tcp_bytes_per_decision_per_taker: f64,
     pub exchange_latency_us: LatencySummary,
     pub decision_latency_us: LatencySummary,
 }
@@ -361,6 +375,11 @@ impl MessageSummary {
             argument_messages: merged.argument_messages_received,
             argument_payload_bytes: bytes,
             bytes_per_decision_per_taker: if per > 0.0 { bytes as f64 / per } else { 0.0 },
+            tcp_bytes_per_decision_per_taker: if per > 0.0 {
+                merged.tcp_bytes as f64 / per
+            } else {
+                0.0
+            },
             payload_bytes_per_delivery: match merged.argument_messages_received {
                 0 => 0.0,
                 n => bytes as f64 / n as f64,
