@@ -1,6 +1,6 @@
-//! The `aarl-taker` process: one [`Taker`] behind its iceoryx2 ports. Per decision: receive
-//! the observation, publish the applicable arguments, collect the teammates' arguments for
-//! the same cycle, decide, publish the action. Every wait is bounded.
+//! The `aarl-taker` process: one [`Taker`] behind its iceoryx2 or Zenoh ports. Per decision:
+//! receive the observation, publish the applicable arguments, collect the teammates' arguments
+//! for the same cycle, decide, publish the action. Every wait is bounded.
 
 use crate::resume::{ResumeError, TakerCheckpointer};
 use crate::run_file::{RunFileError, TakerRunFile};
@@ -39,7 +39,7 @@ pub enum ProcessError {
     RunFile(#[from] RunFileError),
     #[error(transparent)]
     Taker(#[from] TakerError),
-    #[error("opening the shared-memory ports: {0}")]
+    #[error("opening the transport's ports: {0}")]
     Open(#[from] OpenError),
     #[error(transparent)]
     Receive(#[from] ReceiveError),
@@ -106,7 +106,7 @@ pub fn run(place: &TakerRun<'_>, stop: &Arc<AtomicBool>) -> Result<TakerStats, P
         file: &file,
         stop,
     };
-    let exchange = match connect {
+    let mut exchange = match connect {
         Some(endpoint) => {
             let patience = file.runtime.handshake_timeout();
             let ports = NetTakerPorts::open(endpoint, patience, run_id, me, file.takers)?;
@@ -119,7 +119,6 @@ pub fn run(place: &TakerRun<'_>, stop: &Arc<AtomicBool>) -> Result<TakerStats, P
             session.decide_until_stop(ports)?
         }
     };
-    let mut exchange = exchange;
     if let Some(prior) = &prior {
         exchange.merge(&aarl_protocol::shm::ExchangeStats::from_record(prior));
     }

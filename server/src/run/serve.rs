@@ -44,7 +44,7 @@ pub enum ServeError {
     RunFile(#[from] RunFileError),
     #[error("config: {0}")]
     Config(#[from] ConfigError),
-    #[error("opening the shared-memory ports: {0}")]
+    #[error("opening the transport's ports: {0}")]
     Open(#[from] OpenError),
     #[error(transparent)]
     Handshake(#[from] HandshakeError),
