@@ -50,7 +50,8 @@ pub struct RunArgs {
     /// Master seed of the run [default: 1].
     #[arg(long)]
     pub seed: Option<u64>,
-    /// shm: separate processes over iceoryx2; in-process: one process [default: shm].
+    /// shm: separate processes over iceoryx2; in-process: one process; zenoh: separate
+    /// processes over Zenoh on loopback TCP [default: shm].
     #[arg(long, value_enum)]
     pub transport: Option<Transport>,
     /// arguments: takers publish their applicable arguments; local: each derives its
