@@ -13,6 +13,7 @@ def q(xs, ps=(0.1, 0.25, 0.5, 0.75, 0.9)):
 args = sys.argv[1:]; hold = 10.0
 if '--hold' in args: i = args.index('--hold'); hold = float(args[i+1]); del args[i:i+2]
 rd = csv.reader(opn(args[0])); hdr = next(rd); rows = [[float(x) for x in r] for r in rd]
+if rows[0][0] > 0: rows = [rows[0]]*int(rows[0][0]) + rows  # our trace starts at cycle 1: index rows by cycle
 H = {h: i for i, h in enumerate(hdr)}
 K = sorted({h.split('_')[0] for h in hdr if h.startswith('k') and h.endswith('_x')})
 T = sorted({h.split('_')[0] for h in hdr if h.startswith('t') and h.endswith('_x')}); P = K + T
