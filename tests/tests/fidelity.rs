@@ -55,13 +55,13 @@ fn four_takeaway_plays_like_rcssserver() {
 }
 
 #[test]
-#[ignore = "goal not met yet: 3-Takeaway, seed 1: KS p 1.6e-3, out -7.8 points (docs/fidelity.md)"]
+#[ignore = "goal not met yet: 3-Takeaway, seed 1: KS p 2e-7, mean -15 %, out -7.7 points (docs/fidelity.md)"]
 fn three_takeaway_plays_like_rcssserver() {
     plays_like_rcssserver(3, &["ta3_4v3_40x40.kwy", "ta3_4v3_40x40_trace.kwy"]);
 }
 
 #[test]
-#[ignore = "goal not met yet: 2-Takeaway lacks rcssserver's early mode: KS p 3e-49, median +26 %, out -24.5 points (docs/fidelity.md)"]
+#[ignore = "goal not met yet: 2-Takeaway, seed 1: KS p 1e-12, mean -39 %, median -24 %, out -15.6 points; the start matches, the rest is short (docs/fidelity.md)"]
 fn two_takeaway_plays_like_rcssserver() {
     plays_like_rcssserver(2, &["ta2_3v2_40x40.kwy", "ta2_3v2_40x40_b.kwy"]);
 }

@@ -5,6 +5,7 @@ use crate::sim::commands::Command;
 use crate::sim::config::InterceptModel;
 use crate::sim::geom::{V2, angle_at, v2};
 use crate::sim::params::Params;
+use crate::sim::perception::Look;
 use crate::sim::physics::{Ball, Player};
 use crate::sim::prediction::{GRID, Predictions, WHEN_TO_TURN_DEG, sort_by_key};
 use crate::sim::skills;
@@ -89,20 +90,23 @@ pub fn hand_coded_choice(v: &KeeperView<'_>) -> Option<usize> {
     (best.0 > 0).then_some(best.0)
 }
 
-/// One keeper's command for this cycle.
-pub fn decide(v: &KeeperView<'_>, k: usize, memory: &mut KeeperMemory) -> Command {
+/// One keeper's command for this cycle, and where it turns its neck (`KeepawayPlayer::keeper`:
+/// the holder sends no neck command, the fastest looks at the ball, the others at the centre
+/// of the field, `keeperSupport`).
+pub fn decide(v: &KeeperView<'_>, k: usize, memory: &mut KeeperMemory) -> (Command, Look) {
     let p = v.p;
     let me = &v.keepers[k];
     if (v.ball.pos - me.pos).norm() < p.kickable_area() {
-        return with_ball(v, k, memory);
+        return (with_ball(v, k, memory), Look::Keep);
     }
     if v.pred.fastest_keeper == k {
         // Keepers play on the left: the framework's 0° is global 0°.
         let cycles = (v.pred.keeper_cycles[k], v.pred.fastest_taker_cycles);
         let memory = &mut memory.intercept;
-        return skills::intercept_with(v.intercept, p, me, v.pred, cycles, 0.0, v.cycle, memory);
+        let cmd = skills::intercept_with(v.intercept, p, me, v.pred, cycles, 0.0, v.cycle, memory);
+        return (cmd, Look::At(v.ball.pos));
     }
-    get_open(v, k)
+    (get_open(v, k), Look::At(V2::zeros()))
 }
 
 fn with_ball(v: &KeeperView<'_>, k: usize, memory: &mut KeeperMemory) -> Command {
@@ -210,7 +214,7 @@ mod tests {
         let v = view(&p, &ball, &keepers, &near, &mut pred);
         assert_eq!(hand_coded_choice(&v), Some(2));
         let mut memory = KeeperMemory::default();
-        assert!(matches!(decide(&v, 0, &mut memory), Command::Kick { .. }));
+        assert!(matches!(decide(&v, 0, &mut memory).0, Command::Kick { .. }));
         assert_eq!(memory.pass, Some((2, 10)));
     }
 }

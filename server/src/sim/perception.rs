@@ -10,30 +10,46 @@
 //!   every object is in view.
 //! - **Quantisation** (`VisualSenderPlayerV1`): distances log-quantised (`calcQuantDist`, step
 //!   0.1), directions to 1° ([`crate::sim::observe`]); velocities from change info.
-//! - **Missing information** (the same sender): the ball's change info (velocity) is missing
-//!   with probability `(d − 20)/(40 − 20)` (`unum_far_length`, `unum_too_far_length`), and then
-//!   the model's old velocity keeps decaying (`WorldModel::calculateStateBall`, "vel ball not
-//!   updated"); a player's uniform number is missing with probability `(d − 20)/20`, and an
-//!   unnamed player only refreshes the model's entry for it when that entry is confident and
-//!   within 7.5 m (`mapUnknownPlayers`, `dPlayerDistTolerance`).
+//! - **Missing information** (the same sender, by quantised distance): the ball's change info
+//!   (velocity) is missing with probability `(d − 20)/(40 − 20)` (`unum_far_length`,
+//!   `unum_too_far_length`), and then the model's old velocity keeps decaying
+//!   (`WorldModel::calculateStateBall`, "vel ball not updated"); a player's team name is
+//!   missing with probability `(d − 40)/(60 − 40)` (`team_far_length`, `team_too_far_length`)
+//!   and, when the team came, its number with probability `(d − 20)/20`.
+//! - **Unnamed players** (tjpalmer/keepaway `WorldModelUpdate.cc`): the message lists the
+//!   players in rcssserver's fixed order (left team by number, then right), so
+//!   `processLastSeeMessage` bounds an unnamed player's number by its neighbours
+//!   (`getMaxRangeUnknownPlayer`) and takes it as named when the bounds meet; a named sighting
+//!   deletes the nearest entry that came from an unnamed one if it was this player
+//!   (`processNewObjectInfo`); the rest go to `mapUnknownPlayers`: the nearest confident
+//!   entry within 7.5 m that the player could have reached, else the first free entry of its
+//!   team, and one without a team is an opponent when near or far beyond every candidate.
 //! - **Between sights** (`WorldModel::updateAfterSenseMessage`): objects move on by their
 //!   believed velocity; the player's own kick is added to the ball (`processLastCommand`).
 //! - **Hearing** (`KeepawayPlayer::makeSayMessage`, `hear_max = 1`): each cycle a player hears
-//!   one teammate within 50 m (`audio_cut_dist`), who tells its own position and the ball
-//!   when it saw it this cycle from within 20 m.
+//!   one teammate within 50 m (`audio_cut_dist`), who tells the ball when it saw it this cycle
+//!   from within 20 m. It also tells its own position, which never lands: the framework decodes
+//!   the message with the listener's number (`decodeStr(..., getPlayerNumber())` in
+//!   `processPlayerMessage`), so `OurPos` names the listener and `processPerfectHearInfo`
+//!   drops it (docs/fidelity/say-messages-2t.md).
 //! - **Confidence** `1 − age/100` (`Object::getConfidence`); the decisions use the thresholds
 //!   0.88 for players and 0.90 for the ball (`PlayerSettings`). At each reset the referee's
 //!   `training` message wipes the model (`WorldModel::resetEpisode`): nothing is known until
 //!   the next `see`.
 //!
 //! Not modelled: the observer's own position error (it triangulates from flags at 0.01 steps),
-//! body directions of others beyond what the `see` gives, and the opponents' say messages.
+//! body directions of others beyond what the `see` gives, `removeGhosts` (it needs the neck
+//! direction, which the simulator does not keep), the framework's guesses of how unseen
+//! opponents move (`updateDynamicObjectForNextCycle`), the closest opponent in a say message
+//! (`OppPos`, sent only for a taker within 3 m) and the opponents' say messages.
 
+use crate::sim::commands::Command;
 use crate::sim::commands::kick_rate_for;
-use crate::sim::geom::{V2, polar};
+use crate::sim::geom::{V2, dir, norm_angle, polar};
 use crate::sim::observe::{quantize_point, quantize_velocity};
 use crate::sim::params::Params;
 use crate::sim::physics::{Ball, Player};
+use crate::sim::skills;
 use aarl_protocol::{MAX_KEEPERS, MAX_TAKERS};
 use rand::RngExt;
 use rand_pcg::Pcg64Mcg;
@@ -49,6 +65,17 @@ const FAR: f64 = 20.0;
 const TOO_FAR: f64 = 40.0;
 /// `dPlayerDistTolerance` of `mapUnknownPlayers`.
 const MAP_TOLERANCE: f64 = 7.5;
+/// `team_far_length` and `team_too_far_length`: beyond the first, team names go missing more
+/// and more often; beyond the second, always.
+const TEAM_FAR: f64 = 40.0;
+const TEAM_TOO_FAR: f64 = 60.0;
+/// `visible_distance`: an anonymous player this close is kept, as an opponent.
+const VISIBLE_DISTANCE: f64 = 3.0;
+/// `SoccerTypes::getHalfViewAngleValue(VA_NORMAL)`, degrees: the cone the agent believes it
+/// sees (its `AgentObject` starts with normal width and the framework never changes it).
+const FULL_HALF_VIEW: f64 = 45.0;
+/// `maxneckang`, degrees.
+const MAX_NECK: f64 = 90.0;
 /// `audio_cut_dist`.
 const AUDIO_CUT: f64 = 50.0;
 /// A cycle long before any episode: confidence 0.
@@ -64,6 +91,10 @@ pub struct Belief {
     pub seen: i64,
     /// Cycle its velocity was last seen or told.
     pub vel_seen: i64,
+    /// `PlayerObject::isKnownPlayer`: the entry came from a sighting that named (or pinned)
+    /// this player, not from a mapped or placed unnamed one.
+    #[serde(default)]
+    pub known: bool,
 }
 
 impl Default for Belief {
@@ -74,6 +105,7 @@ impl Default for Belief {
             body: 0.0,
             seen: NEVER,
             vel_seen: NEVER,
+            known: false,
         }
     }
 }
@@ -83,6 +115,17 @@ impl Belief {
     pub fn confidence(&self, cycle: u64) -> f64 {
         (1.0 - (cycle as i64 - self.seen) as f64 / 100.0).clamp(0.0, 1.0)
     }
+}
+
+/// Where a framework player turns its neck with its command.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Look {
+    /// `alignNeckWithBody`.
+    Body,
+    /// No neck command: the neck turns with the body.
+    Keep,
+    /// `turnNeckToObject` / `turnNeckToPoint`.
+    At(V2),
 }
 
 /// Which side a player is on and its index there.
@@ -100,6 +143,9 @@ pub struct WorldModel {
     pub takers: [Belief; MAX_TAKERS],
     /// Cycles `c` with `c % 3 == phase` bring no fresh `see`.
     pub phase: u8,
+    /// My neck relative to my body (radians), as my last neck command left it.
+    #[serde(default)]
+    pub neck: f64,
 }
 
 impl WorldModel {
@@ -109,6 +155,7 @@ impl WorldModel {
             keepers: [Belief::default(); MAX_KEEPERS],
             takers: [Belief::default(); MAX_TAKERS],
             phase: phase % 3,
+            neck: 0.0,
         }
     }
 
@@ -166,6 +213,7 @@ impl WorldModel {
             body: self_pl.body,
             seen: c,
             vel_seen: c,
+            known: true,
         };
         match me {
             Me::Keeper(k) => self.keepers[k] = own,
@@ -176,23 +224,97 @@ impl WorldModel {
         }
         let o = self_pl.pos;
         // The ball: position always; velocity only with its change info.
-        let d = (ball.pos - o).norm();
         self.ball.pos = quantize_point(o, ball.pos);
-        if !rng.random_bool(missing(d)) {
+        if !rng.random_bool(missing((self.ball.pos - o).norm())) {
             self.ball.vel = quantize_velocity(ball.vel);
             self.ball.vel_seen = c;
         }
         self.ball.seen = c;
-        for (k, pl) in keepers.iter().enumerate() {
-            if me != Me::Keeper(k) {
-                see_player(&mut self.keepers[k], o, pl, c, rng);
+        // `processLastSeeMessage`: the players in the message's order; a named one (or one
+        // whose number its place in that order pins down) updates its entry at once, the rest
+        // wait for `mapUnknownPlayers`, which runs after the whole message is parsed.
+        let mut sights = [Sighting::default(); MAX_KEEPERS + MAX_TAKERS];
+        let mut n_sights = 0;
+        let everyone = keepers
+            .iter()
+            .enumerate()
+            .map(|(k, pl)| (Side::Keepers, k, pl))
+            .chain(
+                takers
+                    .iter()
+                    .enumerate()
+                    .map(|(t, pl)| (Side::Takers, t, pl)),
+            );
+        for (side, index, pl) in everyone {
+            if side.of(me) == Some(index) {
+                continue;
+            }
+            let pos = quantize_point(o, pl.pos);
+            let qd = (pos - o).norm();
+            // `sendHighPlayer`: the team name goes first, then the number.
+            let team = !rng.random_bool(team_missing(qd));
+            let named = team && !rng.random_bool(missing(qd));
+            sights[n_sights] = Sighting {
+                side,
+                index,
+                pos,
+                qd,
+                vel: quantize_velocity(pl.vel),
+                body: pl.body.to_degrees().round_ties_even().to_radians(),
+                named,
+                team,
+            };
+            n_sights += 1;
+        }
+        let sights = &sights[..n_sights];
+        let me_slot = slot_of(me);
+        let mut unnamed = [(V2::zeros(), 0.0, None::<Side>); MAX_KEEPERS + MAX_TAKERS];
+        let mut n_unnamed = 0;
+        let mut obj_min = None;
+        for (at, s) in sights.iter().enumerate() {
+            if s.named {
+                obj_min = Some(slot(s.side, s.index));
+                let b = Belief {
+                    pos: s.pos,
+                    vel: s.vel,
+                    body: s.body,
+                    seen: c,
+                    vel_seen: c,
+                    known: true,
+                };
+                self.see_known(p, me, s.side, s.index, b, c);
+                continue;
+            }
+            let parsed = s.team.then_some(s.side);
+            let lo = next_min(obj_min, parsed, me_slot);
+            obj_min = Some(lo);
+            let hi = max_range(&sights[at + 1..], me_slot);
+            let (side, index) = side_and_index(lo);
+            if lo == hi && index < self.side(side).len() {
+                // Pinned: a position only (no change info or body in a far player's sight);
+                // `calculateStatePlayer` keeps the entry's velocity.
+                let old = self.side(side)[index];
+                let b = Belief {
+                    pos: s.pos,
+                    seen: c,
+                    known: true,
+                    ..old
+                };
+                self.see_known(p, me, side, index, b, c);
+            } else {
+                let team = if team_of(lo) == team_of(hi) {
+                    Some(side)
+                } else {
+                    parsed
+                };
+                unnamed[n_unnamed] = (s.pos, s.qd, team);
+                n_unnamed += 1;
             }
         }
-        for (t, pl) in takers.iter().enumerate() {
-            if me != Me::Taker(t) {
-                see_player(&mut self.takers[t], o, pl, c, rng);
-            }
+        for &(pos, qd, team) in &unnamed[..n_unnamed] {
+            self.map_unknown(p, me, pos, qd, team, c);
         }
+        self.remove_ghosts(p, me, &self_pl, c);
         // calculateStateBall: an opponent at the ball and I am not: it is being stopped.
         let opponents: &[Player] = match me {
             Me::Keeper(_) => takers,
@@ -204,21 +326,187 @@ impl WorldModel {
         }
     }
 
+    fn side(&mut self, side: Side) -> &mut [Belief] {
+        match side {
+            Side::Keepers => &mut self.keepers,
+            Side::Takers => &mut self.takers,
+        }
+    }
+
+    /// `removeGhosts`: an entry the agent should have seen in this `see` but did not refresh
+    /// is gone. It judges "should have seen" by the view cone it believes it has: normal
+    /// width (±45°, `SoccerTypes::getHalfViewAngleValue`) less 35 %, around the neck, although
+    /// the server's `visible_angle` 720 shows everything; so an entry whose player came
+    /// unnamed and was mapped elsewhere, or a stale copy in a spare slot, goes at once. A
+    /// teammate's entry in that cone is deleted; an opponent's is deleted near the cone's
+    /// axis and moved to the edge of the full cone (if the player could have got there) near
+    /// its edge, and one within `visible_distance` is pushed out to it. Only confident
+    /// entries are looked at (`iterateObjectStart`'s default threshold). The ball is always
+    /// in the message here, so its rules never fire.
+    fn remove_ghosts(&mut self, p: &Params, me: Me, self_pl: &Player, c: i64) {
+        let half = FULL_HALF_VIEW.to_radians();
+        let cone = half * (1.0 - 0.35);
+        let neck = self_pl.body + self.neck;
+        let o = self_pl.pos;
+        let (mates, opps, mine) = match me {
+            Me::Keeper(k) => (&mut self.keepers[..], &mut self.takers[..], k),
+            Me::Taker(t) => (&mut self.takers[..], &mut self.keepers[..], t),
+        };
+        for b in opps.iter_mut() {
+            if b.confidence(c as u64) < PLAYER_CONF || b.seen == c {
+                continue;
+            }
+            let rel = norm_angle(dir(b.pos - o) - neck);
+            if rel.abs() < cone {
+                if rel.abs() + 20f64.to_radians() > cone {
+                    let mut toward = dir(b.pos - o);
+                    if norm_angle(toward - neck).abs() < 10f64.to_radians() && c - b.vel_seen < 4 {
+                        toward = dir(b.pos + polar(2.0, b.body) - o);
+                    }
+                    let edge = if norm_angle(toward - neck) > 0.0 {
+                        neck + half
+                    } else {
+                        neck - half
+                    };
+                    let moved = o + polar((b.pos - o).norm(), edge);
+                    if (moved - b.pos).norm() < (c - b.seen) as f64 * p.player_speed_max {
+                        b.pos = moved;
+                    }
+                } else {
+                    b.seen = NEVER;
+                    continue;
+                }
+            }
+            let d = (b.pos - o).norm();
+            if d < VISIBLE_DISTANCE {
+                b.pos = o + polar(VISIBLE_DISTANCE, dir(b.pos - o));
+            }
+        }
+        for (j, b) in mates.iter_mut().enumerate() {
+            if j == mine || b.confidence(c as u64) < PLAYER_CONF || b.seen == c {
+                continue;
+            }
+            if norm_angle(dir(b.pos - o) - neck).abs() < cone {
+                b.seen = NEVER;
+            }
+        }
+    }
+
+    /// My neck command with this cycle's `cmd` (`turnNeckToObject`/`turnNeckToPoint` towards
+    /// where I will be, within ±90° of my body; `alignNeckWithBody`; or none).
+    pub fn turn_neck(&mut self, p: &Params, me: &Player, cmd: Command, look: Look) {
+        match look {
+            Look::Keep => {}
+            Look::Body => self.neck = 0.0,
+            Look::At(target) => {
+                let mut next = *me;
+                skills::predict_after(p, cmd, &mut next);
+                let want = norm_angle(dir(target - next.pos) - next.body);
+                self.neck = want.clamp(-MAX_NECK.to_radians(), MAX_NECK.to_radians());
+            }
+        }
+    }
+
+    /// `processNewObjectInfo` for a player it knows: the entry takes the sighting, and the
+    /// nearest entry of that team that came from an unnamed sighting (`isKnownPlayer` false)
+    /// is deleted if it is within 7.5 m and the player could have got there: it was this one.
+    /// Only confident entries are candidates (`iterateObjectStart`'s default threshold).
+    fn see_known(&mut self, p: &Params, me: Me, side: Side, index: usize, b: Belief, c: i64) {
+        let mine = side.of(me);
+        let entries = self.side(side);
+        entries[index] = b;
+        let twin = entries
+            .iter()
+            .enumerate()
+            .filter(|&(j, e)| Some(j) != mine && !e.known && e.confidence(c as u64) >= PLAYER_CONF)
+            .map(|(j, e)| (j, (e.pos - b.pos).norm()))
+            .min_by(|x, y| x.1.total_cmp(&y.1));
+        if let Some((j, dist)) = twin {
+            let travel = (c - entries[j].seen) as f64 * p.player_speed_max;
+            if dist < MAP_TOLERANCE && dist < travel {
+                entries[j].seen = NEVER;
+            }
+        }
+    }
+
+    /// `mapUnknownPlayers`: a sighting without a number refreshes the nearest confident
+    /// entry not seen this cycle (of its team, when known) if that player can have got there;
+    /// else one with a team fills that team's first entry below the confidence threshold
+    /// (lowest number first: perhaps another player's, and when every real player is known,
+    /// a spare slot, which no decision reads); one without a team is taken for an opponent
+    /// when it is within `visible_distance` or more than 10 m beyond where the nearest
+    /// candidate could have got, and else dropped. Entries filled this way are not "known".
+    fn map_unknown(&mut self, p: &Params, me: Me, pos: V2, qd: f64, team: Option<Side>, c: i64) {
+        let sides: &[Side] = match team {
+            Some(Side::Keepers) => &[Side::Keepers],
+            Some(Side::Takers) => &[Side::Takers],
+            None => &[Side::Keepers, Side::Takers],
+        };
+        let mut best: Option<(Side, usize, f64)> = None;
+        for &side in sides {
+            let mine = side.of(me);
+            for (j, b) in self.side(side).iter().enumerate() {
+                if Some(j) == mine || b.confidence(c as u64) <= PLAYER_CONF || b.seen == c {
+                    continue;
+                }
+                let dist = (b.pos - pos).norm();
+                if best.is_none_or(|(_, _, bd)| dist < bd) {
+                    best = Some((side, j, dist));
+                }
+            }
+        }
+        // `getMaxTraveledDistance`; without a candidate it counts from time -1, which is
+        // hours ago in a long run.
+        let reach = best.map(|(side, j, dist)| {
+            let seen = self.side(side)[j].seen;
+            (dist, (c - seen) as f64 * p.player_speed_max)
+        });
+        if let (Some((side, j, _)), Some((dist, travel))) = (best, reach)
+            && dist < MAP_TOLERANCE
+            && dist < travel + 2.0
+        {
+            let b = &mut self.side(side)[j];
+            b.pos = pos;
+            b.vel = V2::zeros();
+            b.seen = c;
+            b.known = false;
+            return;
+        }
+        let side = match (team, me) {
+            (Some(side), _) => side,
+            (None, _)
+                if qd >= VISIBLE_DISTANCE
+                    && !reach.is_some_and(|(dist, travel)| dist - travel > 10.0) =>
+            {
+                return;
+            }
+            (None, Me::Keeper(_)) => Side::Takers,
+            (None, Me::Taker(_)) => Side::Keepers,
+        };
+        let mine = side.of(me);
+        if let Some(b) = self
+            .side(side)
+            .iter_mut()
+            .enumerate()
+            .find(|(j, b)| Some(*j) != mine && b.confidence(c as u64) <= PLAYER_CONF)
+            .map(|(_, b)| b)
+        {
+            *b = Belief {
+                pos,
+                vel: V2::zeros(),
+                body: 0.0,
+                seen: c,
+                vel_seen: NEVER,
+                known: false,
+            };
+        }
+    }
+
     /// A teammate's say message: its own position, and the ball if it saw it from near. The
     /// told ball fills in what this cycle's own sight lacked (its velocity, or all of it).
     pub fn hear(&mut self, from: Me, sender: &Player, ball: Option<&Ball>, cycle: u64) {
         let c = cycle as i64;
-        let teammate = match from {
-            Me::Keeper(k) => &mut self.keepers[k],
-            Me::Taker(t) => &mut self.takers[t],
-        };
-        *teammate = Belief {
-            pos: sender.pos,
-            vel: sender.vel,
-            body: sender.body,
-            seen: c,
-            vel_seen: c,
-        };
+        let _ = (from, sender);
         if let Some(b) = ball {
             if self.ball.seen < c {
                 self.ball.pos = b.pos;
@@ -287,23 +575,135 @@ fn missing(d: f64) -> f64 {
     ((d - FAR) / (TOO_FAR - FAR)).clamp(0.0, 1.0)
 }
 
-/// One player in a `see`: named (position, velocity, body) when its number comes with it;
-/// else it only refreshes a confident belief nearby (`mapUnknownPlayers`).
-fn see_player(b: &mut Belief, observer: V2, pl: &Player, cycle: i64, rng: &mut Pcg64Mcg) {
-    let d = (pl.pos - observer).norm();
-    let pos = quantize_point(observer, pl.pos);
-    if !rng.random_bool(missing(d)) {
-        *b = Belief {
-            pos,
-            vel: quantize_velocity(pl.vel),
-            body: pl.body.to_degrees().round_ties_even().to_radians(),
-            seen: cycle,
-            vel_seen: cycle,
-        };
-    } else if b.confidence(cycle as u64) >= PLAYER_CONF && (b.pos - pos).norm() < MAP_TOLERANCE {
-        b.pos = pos;
-        b.seen = cycle;
+/// Probability that a player `d` away comes without its team name (`team_far_length` 40,
+/// `team_too_far_length` 60).
+fn team_missing(d: f64) -> f64 {
+    ((d - TEAM_FAR) / (TEAM_TOO_FAR - TEAM_FAR)).clamp(0.0, 1.0)
+}
+
+/// A team of the field.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Side {
+    Keepers,
+    Takers,
+}
+
+impl Side {
+    /// My index if I am on this side.
+    fn of(self, me: Me) -> Option<usize> {
+        match (self, me) {
+            (Side::Keepers, Me::Keeper(k)) => Some(k),
+            (Side::Takers, Me::Taker(t)) => Some(t),
+            _ => None,
+        }
     }
+}
+
+/// One player in a `see`.
+#[derive(Debug, Clone, Copy)]
+struct Sighting {
+    side: Side,
+    index: usize,
+    /// Where it is seen, and how far (both quantised).
+    pos: V2,
+    qd: f64,
+    vel: V2,
+    body: f64,
+    /// Its number came with it.
+    named: bool,
+    /// Its team came with it.
+    team: bool,
+}
+
+impl Default for Sighting {
+    fn default() -> Self {
+        Sighting {
+            side: Side::Keepers,
+            index: 0,
+            pos: V2::zeros(),
+            qd: 0.0,
+            vel: V2::zeros(),
+            body: 0.0,
+            named: false,
+            team: false,
+        }
+    }
+}
+
+/// The framework's 11 entries per team.
+const TEAM_SLOTS: usize = 11;
+const SLOTS: usize = 2 * TEAM_SLOTS;
+
+/// A player's place in a `see` message: `VisualSenderPlayerV1::sendPlayers` walks
+/// `Stadium::players()`, the left team's 11 by number and then the right team's (rcssserver
+/// `Stadium::createObjects`); the keepers are the left team. The framework's `ObjectT`
+/// arithmetic (`TEAMMATE_11` + 1 = `OPPONENT_1`, ...) is this order, wrapping around, for
+/// either side.
+fn slot(side: Side, index: usize) -> usize {
+    match side {
+        Side::Keepers => index,
+        Side::Takers => TEAM_SLOTS + index,
+    }
+}
+
+fn slot_of(me: Me) -> usize {
+    match me {
+        Me::Keeper(k) => slot(Side::Keepers, k),
+        Me::Taker(t) => slot(Side::Takers, t),
+    }
+}
+
+fn side_and_index(slot: usize) -> (Side, usize) {
+    if slot < TEAM_SLOTS {
+        (Side::Keepers, slot)
+    } else {
+        (Side::Takers, slot - TEAM_SLOTS)
+    }
+}
+
+fn team_of(slot: usize) -> Side {
+    side_and_index(slot).0
+}
+
+fn next_slot(s: usize) -> usize {
+    (s + 1) % SLOTS
+}
+
+fn prev_slot(s: usize) -> usize {
+    (s + SLOTS - 1) % SLOTS
+}
+
+/// `processLastSeeMessage`'s `objMin` for an unnamed player: one past the previous player of
+/// the message (the first of its team when the team changes), skipping me.
+fn next_min(prev: Option<usize>, team: Option<Side>, me: usize) -> usize {
+    let first = |side| slot(side, 0);
+    let lo = match (prev, team) {
+        (Some(m), Some(t)) if team_of(m) != t => first(t),
+        (None, Some(t)) => first(t),
+        (None, None) => 0,
+        (Some(m), _) => next_slot(m),
+    };
+    if lo == me { next_slot(lo) } else { lo }
+}
+
+/// `getMaxRangeUnknownPlayer`: the highest place an unnamed player can have, counting back
+/// from the last player of the message (each later player takes at least one place; a named
+/// one fixes it; skipping me).
+fn max_range(later: &[Sighting], me: usize) -> usize {
+    let mut hi = SLOTS - 1;
+    for s in later.iter().rev() {
+        if s.named {
+            hi = slot(s.side, s.index);
+        } else if s.team && team_of(hi) != s.side {
+            hi = slot(s.side, TEAM_SLOTS - 1);
+        }
+        // Upstream steps back twice when the bound is me (not when the step lands on me).
+        let steps = if hi == me { 2 } else { 1 };
+        for _ in 0..steps {
+            hi = prev_slot(hi);
+        }
+    }
+    hi
 }
 
 /// Whom each player hears this cycle: one teammate within [`AUDIO_CUT`] of it, drawn
@@ -329,6 +729,7 @@ mod tests {
     use super::*;
     use crate::sim::geom::v2;
     use rand::SeedableRng;
+    use std::f64::consts::FRAC_PI_2;
 
     #[test]
     fn sights_come_in_two_of_three_cycles_and_confidence_decays() {
@@ -349,12 +750,14 @@ mod tests {
     fn near_objects_are_seen_far_ones_lose_their_details() {
         let p = Params::v15();
         let mut rng = Pcg64Mcg::seed_from_u64(1);
+        // Far keeper 1 comes unnamed, but named keeper 2 after it in the message pins it;
+        // taker 1, 65 m off, comes without team or number and lands in the first free entry.
         let keepers = [
             Player::at(0.0, 0.0),
-            Player::at(10.0, 0.0),
             Player::at(45.0, 0.0),
+            Player::at(10.0, 0.0),
         ];
-        let takers = [Player::at(5.0, 5.0), Player::at(-41.0, 0.0)];
+        let takers = [Player::at(5.0, 5.0), Player::at(0.0, 65.0)];
         let ball = Ball {
             pos: v2(3.0, 0.0),
             vel: v2(1.0, 0.0),
@@ -364,22 +767,167 @@ mod tests {
         m.update(&p, Me::Keeper(0), &ball, &keepers, &takers, 0, &mut rng);
         assert_eq!(m.keepers[0].pos, keepers[0].pos, "myself, exactly");
         assert!((m.ball.pos - ball.pos).norm() < 0.2 && m.ball.vel.x > 0.9);
-        assert!((m.keepers[1].pos - keepers[1].pos).norm() < 0.6);
-        // Beyond 40 m a player is never named, and an unknown one is not mapped.
-        assert_eq!(m.keepers[2].confidence(0), 0.0);
-        assert_eq!(m.takers[1].confidence(0), 0.0);
-        assert!(!m.all_players_confident(2, 0));
+        assert!((m.keepers[2].pos - keepers[2].pos).norm() < 0.6 && m.keepers[2].known);
+        assert!(m.keepers[1].known, "pinned by its place in the message");
+        assert!((m.keepers[1].pos - keepers[1].pos).norm() < 3.0);
+        assert_eq!(
+            m.keepers[1].vel,
+            V2::zeros(),
+            "a far sight has no change info"
+        );
+        assert!(!m.takers[1].known && m.takers[1].confidence(0) == 1.0);
+        assert!(m.all_players_confident(2, 0));
         // Between sights the ball moves on by its believed velocity.
         m.update(&p, Me::Keeper(0), &ball, &keepers, &takers, 2, &mut rng);
         assert!((m.ball.pos.x - (3.0 + 1.0)).abs() < 0.2);
         m.wipe();
         assert_eq!(m.ball.confidence(3), 0.0);
+        // A teammate's say message: the ball lands, its own position does not
+        // (`decodeStr(..., getPlayerNumber())` names the listener).
         m.hear(Me::Keeper(2), &keepers[2], Some(&ball), 3);
-        assert_eq!(m.keepers[2].confidence(3), 1.0);
+        assert_eq!(m.keepers[2].confidence(3), 0.0);
         assert_eq!(
             m.ball.pos, ball.pos,
             "the ball, told by a teammate who saw it"
         );
+    }
+
+    fn sight(side: Side, index: usize, named: bool, team: bool) -> Sighting {
+        Sighting {
+            side,
+            index,
+            named,
+            team,
+            ..Sighting::default()
+        }
+    }
+
+    #[test]
+    fn the_message_order_bounds_an_unnamed_players_number() {
+        use Side::{Keepers as K, Takers as T};
+        let me = slot(K, 0);
+        // K1 (unnamed) K2 (named) T0 T1: K1 is pinned.
+        let later = [
+            sight(K, 2, true, true),
+            sight(T, 0, true, true),
+            sight(T, 1, false, false),
+        ];
+        assert_eq!(next_min(None, Some(K), me), 1, "skips me");
+        assert_eq!(max_range(&later, me), 1);
+        // K1 (unnamed) K2 (unnamed) T0 (named): K1 is somewhere in 1..=9.
+        let later = [sight(K, 2, false, true), sight(T, 0, true, true)];
+        assert_eq!(max_range(&later, me), 9);
+        // A taker's view: the keepers come first; an anonymous first player starts at the
+        // left team's first place, an unnamed taker after a named keeper at the takers' first.
+        let me = slot(T, 1);
+        assert_eq!(next_min(None, None, me), 0);
+        assert_eq!(next_min(Some(slot(K, 3)), Some(T), me), slot(T, 0));
+        assert_eq!(
+            next_min(Some(slot(T, 0)), Some(T), me),
+            slot(T, 2),
+            "skips me"
+        );
+        // The bound steps back twice from me, as upstream does.
+        assert_eq!(
+            max_range(&[sight(T, 1, true, true)], slot(T, 1)),
+            slot(T, 0) - 1
+        );
+    }
+
+    #[test]
+    fn a_named_sight_deletes_its_unnamed_twin() {
+        let p = Params::v15();
+        let mut m = WorldModel::new(0);
+        let at = |x: f64, seen: i64, known: bool| Belief {
+            pos: v2(x, 0.0),
+            seen,
+            vel_seen: seen,
+            known,
+            ..Belief::default()
+        };
+        m.keepers[1] = at(30.0, 0, true);
+        m.keepers[3] = at(30.5, 0, false);
+        m.keepers[4] = at(33.0, 0, true);
+        m.see_known(&p, Me::Keeper(0), Side::Keepers, 1, at(31.0, 3, true), 3);
+        assert_eq!(m.keepers[3].confidence(3), 0.0, "the twin");
+        assert_eq!(m.keepers[4].seen, 0, "a known entry stays");
+        // Not when the twin could not have got there from where it was seen.
+        m.keepers[3] = at(36.0, 2, false);
+        m.see_known(&p, Me::Keeper(0), Side::Keepers, 1, at(31.5, 3, true), 3);
+        assert_eq!(m.keepers[3].seen, 2);
+    }
+
+    #[test]
+    fn an_anonymous_player_far_beyond_any_known_one_is_an_opponent() {
+        let p = Params::v15();
+        let mut m = WorldModel::new(0);
+        m.takers[0] = Belief {
+            seen: 9,
+            vel_seen: 9,
+            known: true,
+            ..Belief::default()
+        };
+        // 40 m from the nearest candidate, who could have moved 1.05 m: a new opponent.
+        m.map_unknown(&p, Me::Keeper(0), v2(40.0, 0.0), 40.0, None, 10);
+        assert!(m.takers[1].confidence(10) == 1.0 && !m.takers[1].known);
+        // 5 m off: not that player (too far for one cycle), not far enough to be another.
+        let before = m;
+        m.map_unknown(&p, Me::Keeper(0), v2(5.0, 0.0), 5.0, None, 10);
+        assert_eq!(m, before);
+        // Within visible_distance it is an opponent anyway.
+        m.map_unknown(&p, Me::Keeper(0), v2(6.0, 0.0), 2.0, None, 10);
+        assert_eq!(m.takers[2].pos, v2(6.0, 0.0));
+    }
+
+    #[test]
+    fn entries_in_the_believed_view_cone_that_were_not_seen_are_ghosts() {
+        let p = Params::v15();
+        let me = Player::at(0.0, 0.0); // facing global 0, neck straight
+        let mut m = WorldModel::new(0);
+        let at = |x: f64, y: f64, seen: i64| Belief {
+            pos: v2(x, y),
+            seen,
+            vel_seen: NEVER,
+            known: true,
+            ..Belief::default()
+        };
+        m.keepers[1] = at(30.0, 5.0, 9); // 9.5° off the neck: deleted
+        m.keepers[2] = at(0.0, 30.0, 9); // 90° off: kept
+        m.keepers[3] = at(30.0, -1.0, 10); // seen in this very see: kept
+        m.takers[0] = at(20.0, 1.0, 9); // near the axis: deleted
+        m.takers[1] = at(20.0, 7.0, 9); // 19° off, near the cone's edge: it may have moved
+        m.takers[2] = at(1.0, -1.0, 7); // within visible_distance, not felt: pushed out
+        m.remove_ghosts(&p, Me::Keeper(0), &me, 10);
+        assert_eq!(m.keepers[1].seen, NEVER);
+        assert_eq!((m.keepers[2].seen, m.keepers[3].seen), (9, 10));
+        assert_eq!(m.takers[0].seen, NEVER);
+        // To 45° at the same distance would be 9.5 m off: farther than one cycle allows.
+        assert_eq!((m.takers[1].pos, m.takers[1].seen), (v2(20.0, 7.0), 9));
+        assert!(((m.takers[2].pos).norm() - VISIBLE_DISTANCE).abs() < 1e-9);
+        // Turned away (neck 90° to the left), the same entries are out of the cone.
+        let mut m2 = WorldModel::new(0);
+        m2.keepers[1] = at(30.0, 5.0, 9);
+        m2.turn_neck(
+            &p,
+            &me,
+            Command::Turn { moment: 0.0 },
+            Look::At(v2(0.0, 50.0)),
+        );
+        assert!((m2.neck - FRAC_PI_2).abs() < 1e-9);
+        m2.remove_ghosts(&p, Me::Keeper(0), &me, 10);
+        assert_eq!(m2.keepers[1].seen, 9);
+        // The neck stays within 90° of the body; it turns with the body when not commanded.
+        m2.turn_neck(
+            &p,
+            &me,
+            Command::Turn { moment: 0.0 },
+            Look::At(v2(-50.0, -1.0)),
+        );
+        assert!((m2.neck + FRAC_PI_2).abs() < 1e-9);
+        m2.turn_neck(&p, &me, Command::Turn { moment: 30.0 }, Look::Keep);
+        assert!((m2.neck + FRAC_PI_2).abs() < 1e-9);
+        m2.turn_neck(&p, &me, Command::Turn { moment: 0.0 }, Look::Body);
+        assert_eq!(m2.neck, 0.0);
     }
 
     #[test]

@@ -5,6 +5,7 @@ use crate::sim::commands::{Command, tackle_fail_probability};
 use crate::sim::config::InterceptModel;
 use crate::sim::geom::{V2, in_cone};
 use crate::sim::params::Params;
+use crate::sim::perception::Look;
 use crate::sim::physics::{Ball, Player};
 use crate::sim::prediction::{CONE_WIDTH, Predictions};
 use crate::sim::skills;
@@ -70,17 +71,24 @@ pub fn most_open_keeper(v: &TakerView<'_>, with_ball: usize) -> usize {
 
 /// The framework's hand-coded taker: keep the ball if I have it; the two closest chase (with
 /// more than two takers the rest mark the most open keeper); don't disturb a teammate who
-/// has the ball.
-pub fn keepaway(v: &TakerView<'_>, t: usize, memory: &mut skills::InterceptMemory) -> Command {
+/// has the ball. With the command, where it turns its neck (`KeepawayPlayer::taker`).
+pub fn keepaway(
+    v: &TakerView<'_>,
+    t: usize,
+    memory: &mut skills::InterceptMemory,
+) -> (Command, Look) {
     let p = v.p;
     let me = &v.takers[t];
     if holds(v, t) {
-        return hold(v, t);
+        return (hold(v, t), Look::Keep);
     }
     let n = v.takers.len();
     if n > 2 && v.pred.takers_by_ball[0] != t && v.pred.takers_by_ball[1] != t {
         let k = most_open_keeper(v, v.pred.fastest_keeper);
-        return skills::mark(p, me, v.keepers[k].pos, v.ball.pos);
+        return (
+            skills::mark(p, me, v.keepers[k].pos, v.ball.pos),
+            Look::At(v.ball.pos),
+        );
     }
     // The closest player to the ball, if a teammate within kickable distance: just face it.
     let ka = p.kickable_area();
@@ -92,9 +100,10 @@ pub fn keepaway(v: &TakerView<'_>, t: usize, memory: &mut skills::InterceptMemor
     let other = v.pred.takers_by_ball[0];
     let other_dist = (v.takers[other].pos - v.ball.pos).norm();
     if other != t && other_dist < ka && other_dist <= closest_keeper {
-        return skills::turn_body_to_point(p, me, v.pred.ball_at(1), 1);
+        let turn = skills::turn_body_to_point(p, me, v.pred.ball_at(1), 1);
+        return (turn, Look::Body);
     }
-    intercept(v, t, memory)
+    (intercept(v, t, memory), Look::At(v.ball.pos))
 }
 
 /// Taker `t` going for the ball with the configured interception skill.
@@ -180,11 +189,11 @@ mod tests {
         // lane; the framework visits the highest number first and keeps it.
         assert_eq!(most_open_keeper(&v, 0), 3);
         assert_eq!(
-            keepaway(&v, 2, &mut memory),
+            keepaway(&v, 2, &mut memory).0,
             skills::mark(&p, &takers[2], keepers[3].pos, ball.pos)
         );
         assert_eq!(
-            keepaway(&v, 1, &mut memory),
+            keepaway(&v, 1, &mut memory).0,
             skills::intercept_bounded(
                 &p,
                 &takers[1],

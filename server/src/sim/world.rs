@@ -340,7 +340,7 @@ impl World {
                 .pred
                 .update_with(p, config.field, ball, keepers, takers, bounded);
             for (i, slot) in commands[..hand_coded].iter_mut().enumerate() {
-                *slot = deciders.hand_coded(i, (ball, keepers, takers), true);
+                *slot = deciders.hand_coded(i, (ball, keepers, takers), true).0;
             }
             if learning {
                 deciders.learning(macros, (ball, keepers, takers), &mut commands[nk..nk + n]);
@@ -392,8 +392,12 @@ impl World {
         for (i, m) in models[..hand_coded].iter_mut().enumerate() {
             let (b, ks, ts) = m.picture(n);
             let me_pl = if i < nk { ks[i] } else { ts[i - nk] };
-            let cmd = if m.ball.confidence(*cycle) < perception::BALL_CONF {
-                skills::search_ball(p, &me_pl, b.pos)
+            let (cmd, look) = if m.ball.confidence(*cycle) < perception::BALL_CONF {
+                // searchBall, alignNeckWithBody
+                (
+                    skills::search_ball(p, &me_pl, b.pos),
+                    perception::Look::Body,
+                )
             } else {
                 let (ks, ts) = (&ks[..nk], &ts[..n]);
                 deciders
@@ -405,6 +409,7 @@ impl World {
             if let Command::Kick { power, dir } = cmd {
                 m.kicked(p, &me_pl, &b, power, dir);
             }
+            m.turn_neck(p, &me_pl, cmd, look);
             commands[i] = cmd;
         }
         self.advance()
@@ -557,7 +562,7 @@ impl Deciders<'_> {
         i: usize,
         (ball, keepers, takers): Picture<'_>,
         sure: bool,
-    ) -> Command {
+    ) -> (Command, perception::Look) {
         let nk = keepers.len();
         if i < nk {
             let kv = KeeperView {
