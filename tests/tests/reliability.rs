@@ -3,25 +3,36 @@
 //! left in shared memory, and a run folder is held by one run at a time.
 
 use aarl_tests::{aarl, domain_files, processes_with, run_aarl, run_id_of, wait_bounded};
-use nix::sys::signal::{Signal, kill};
+use nix::sys::signal::{SigHandler, Signal, kill, signal};
 use nix::unistd::Pid;
+use std::os::unix::process::CommandExt;
 use std::path::Path;
 use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
 
-/// `aarl ARGS... PATH` with its output discarded.
+/// `aarl ARGS... PATH` with its output discarded, and SIGHUP's default action restored: the
+/// tests kill launchers with it, and an ignored SIGHUP is inherited (a test run under `nohup`
+/// would otherwise leave the launcher alive).
 #[allow(
     clippy::zombie_processes,
     reason = "the child is returned to the caller, who waits for it"
 )]
 fn quiet(args: &[&str], path: &Path) -> Child {
-    aarl()
-        .args(args)
+    let mut cmd = aarl();
+    cmd.args(args)
         .arg(path)
         .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap()
+        .stderr(Stdio::null());
+    // SAFETY: between fork and exec the closure only calls signal(2), which is
+    // async-signal-safe, and allocates nothing.
+    unsafe {
+        cmd.pre_exec(|| {
+            signal(Signal::SIGHUP, SigHandler::SigDfl)
+                .map(|_| ())
+                .map_err(std::io::Error::from)
+        });
+    }
+    cmd.spawn().unwrap()
 }
 
 /// Starts a long `aarl run` into `out` and waits (bounded) until its processes are up and it
