@@ -360,6 +360,8 @@ impl WorldModel {
             if rel.abs() < cone {
                 if rel.abs() + 20f64.to_radians() > cone {
                     let mut toward = dir(b.pos - o);
+                    // Near the axis with body angles seen in the last 4 cycles (ours arrive
+                    // with the velocity): use where its body points.
                     if norm_angle(toward - neck).abs() < 10f64.to_radians() && c - b.vel_seen < 4 {
                         toward = dir(b.pos + polar(2.0, b.body) - o);
                     }
@@ -442,7 +444,10 @@ impl WorldModel {
             Some(Side::Takers) => &[Side::Takers],
             None => &[Side::Keepers, Side::Takers],
         };
-        let mut best: Option<(Side, usize, f64)> = None;
+        // The nearest candidate, its distance and how far it could have travelled since seen
+        // (`getMaxTraveledDistance`; without a candidate upstream counts from time -1, hours
+        // ago in a long run).
+        let mut best: Option<(Side, usize, f64, f64)> = None;
         for &side in sides {
             let mine = side.of(me);
             for (j, b) in self.side(side).iter().enumerate() {
@@ -450,18 +455,13 @@ impl WorldModel {
                     continue;
                 }
                 let dist = (b.pos - pos).norm();
-                if best.is_none_or(|(_, _, bd)| dist < bd) {
-                    best = Some((side, j, dist));
+                if best.is_none_or(|(_, _, bd, _)| dist < bd) {
+                    let travel = (c - b.seen) as f64 * p.player_speed_max;
+                    best = Some((side, j, dist, travel));
                 }
             }
         }
-        // `getMaxTraveledDistance`; without a candidate it counts from time -1, which is
-        // hours ago in a long run.
-        let reach = best.map(|(side, j, dist)| {
-            let seen = self.side(side)[j].seen;
-            (dist, (c - seen) as f64 * p.player_speed_max)
-        });
-        if let (Some((side, j, _)), Some((dist, travel))) = (best, reach)
+        if let Some((side, j, dist, travel)) = best
             && dist < MAP_TOLERANCE
             && dist < travel + 2.0
         {
@@ -476,7 +476,7 @@ impl WorldModel {
             (Some(side), _) => side,
             (None, _)
                 if qd >= VISIBLE_DISTANCE
-                    && !reach.is_some_and(|(dist, travel)| dist - travel > 10.0) =>
+                    && !best.is_some_and(|(_, _, dist, travel)| dist - travel > 10.0) =>
             {
                 return;
             }
@@ -502,11 +502,11 @@ impl WorldModel {
         }
     }
 
-    /// A teammate's say message: its own position, and the ball if it saw it from near. The
-    /// told ball fills in what this cycle's own sight lacked (its velocity, or all of it).
-    pub fn hear(&mut self, from: Me, sender: &Player, ball: Option<&Ball>, cycle: u64) {
+    /// A teammate's say message: the ball, if the sender saw it from near, fills in what this
+    /// cycle's own sight lacked (its velocity, or all of it). The sender's own position in the
+    /// message never lands (the framework's decoding bug, module docs).
+    pub fn hear(&mut self, ball: Option<&Ball>, cycle: u64) {
         let c = cycle as i64;
-        let _ = (from, sender);
         if let Some(b) = ball {
             if self.ball.seen < c {
                 self.ball.pos = b.pos;
@@ -582,8 +582,9 @@ fn team_missing(d: f64) -> f64 {
 }
 
 /// A team of the field.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 enum Side {
+    #[default]
     Keepers,
     Takers,
 }
@@ -600,7 +601,7 @@ impl Side {
 }
 
 /// One player in a `see`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 struct Sighting {
     side: Side,
     index: usize,
@@ -613,21 +614,6 @@ struct Sighting {
     named: bool,
     /// Its team came with it.
     team: bool,
-}
-
-impl Default for Sighting {
-    fn default() -> Self {
-        Sighting {
-            side: Side::Keepers,
-            index: 0,
-            pos: V2::zeros(),
-            qd: 0.0,
-            vel: V2::zeros(),
-            body: 0.0,
-            named: false,
-            team: false,
-        }
-    }
 }
 
 /// The framework's 11 entries per team.
@@ -784,7 +770,7 @@ mod tests {
         assert_eq!(m.ball.confidence(3), 0.0);
         // A teammate's say message: the ball lands, its own position does not
         // (`decodeStr(..., getPlayerNumber())` names the listener).
-        m.hear(Me::Keeper(2), &keepers[2], Some(&ball), 3);
+        m.hear(Some(&ball), 3);
         assert_eq!(m.keepers[2].confidence(3), 0.0);
         assert_eq!(
             m.ball.pos, ball.pos,

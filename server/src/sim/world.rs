@@ -379,7 +379,7 @@ impl World {
                 };
                 let sender = &team[j];
                 let says = perception::says_ball(sender, ball, models[first + j].sees(*cycle));
-                models[i].hear(who(first + j), sender, says.then_some(&*ball), *cycle);
+                models[i].hear(says.then_some(&*ball), *cycle);
             }
         }
         *wiped = false;
