@@ -4,40 +4,21 @@
 Usage: trace_metrics.py TRACE.csv[.gz] EPISODES.kwy [--hold 10]
 Row t = state after step t; a counter that rises from row t-1 to t = command executed in step t
 (decided from row t-1). Episode (start,end) from the .kwy; row `end` already shows the reset."""
-import sys, gzip, csv, math, collections
-KA = 1.085
-def opn(p): return gzip.open(p, 'rt') if p.endswith('.gz') else open(p)
-def q(xs, ps=(0.1, 0.25, 0.5, 0.75, 0.9)):
-    xs = sorted(xs); n = len(xs)
-    return [round(xs[min(n-1, int(p*n))], 2) for p in ps] if n else []
+import sys, math, collections
+from trace_io import KA, Trace, q, d
 args = sys.argv[1:]; hold = 10.0
 if '--hold' in args: i = args.index('--hold'); hold = float(args[i+1]); del args[i:i+2]
-rd = csv.reader(opn(args[0])); hdr = next(rd); rows = [[float(x) for x in r] for r in rd]
-if rows[0][0] > 0: rows = [rows[0]]*int(rows[0][0]) + rows  # our trace starts at cycle 1: index rows by cycle
-H = {h: i for i, h in enumerate(hdr)}
-K = sorted({h.split('_')[0] for h in hdr if h.startswith('k') and h.endswith('_x')})
-T = sorted({h.split('_')[0] for h in hdr if h.startswith('t') and h.endswith('_x')}); P = K + T
-eps = []
-for l in open(args[1]):
-    if l.startswith('#') or not l.strip(): continue
-    a = l.split(); eps.append((int(a[1]), int(a[2]), int(a[3]), a[4]))
-ends = {e[1] for e in eps}; epi = [None]*len(rows)
-for e in eps:
-    for t in range(e[0], min(e[1], len(rows))): epi[t] = e
-pos = lambda t, p: (rows[t][H[p+'_x']], rows[t][H[p+'_y']])
-ball = lambda t: (rows[t][1], rows[t][2]); bvel = lambda t: (rows[t][3], rows[t][4])
-cnt = lambda t, p, c: rows[t][H[p+'_'+c]]
-d = lambda a, b: math.hypot(a[0]-b[0], a[1]-b[1])
+tr = Trace(args[0], args[1])
+rows, H, K, T, P, eps, ends, epi = tr.rows, tr.H, tr.K, tr.T, tr.P, tr.eps, tr.ends, tr.epi
+pos, ball, bvel, cnt = tr.pos, tr.ball, tr.bvel, tr.cnt
 ang = lambda v: math.atan2(v[1], v[0])
 def nd(a):
     while a > math.pi: a -= 2*math.pi
     while a < -math.pi: a += 2*math.pi
     return a
-valid = [t for t in range(1, len(rows)) if epi[t-1] and t not in ends and epi[t] == epi[t-1]]
+valid = tr.valid
 kicks = {(t, p): d(ball(t-1), ball(t)) for t in valid for p in P if cnt(t, p, 'kicks') > cnt(t-1, p, 'kicks')}
-def holder(t):
-    c = [(d(pos(t, k), ball(t)), k) for k in K if d(pos(t, k), ball(t)) < KA]; return min(c)[1] if c else None
-takernear = lambda t: any(d(pos(t, x), ball(t)) < KA for x in T)
+holder, takernear = tr.holder, tr.taker_near
 def truepass(t, p):
     if kicks.get((t, p), 0) <= 1.0 or t+2 >= len(rows) or epi[t+2] != epi[t-1]: return None
     if d(ball(t+2), pos(t+2, p)) < 2.0: return None

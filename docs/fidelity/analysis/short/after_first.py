@@ -1,17 +1,12 @@
 """Episode time remaining after the first reception by a keeper other than the initial holder
 (i.e. once the first pass worked), and the share of episodes where that never happens."""
-import sys, gzip, csv, math
-KA=1.085
-def run(tr, kw):
-    op=gzip.open if tr.endswith('gz') else open
-    r=csv.reader(op(tr,'rt')); h=next(r); rows=[[float(x) for x in l] for l in r]
-    if rows[0][0]>0: rows=[rows[0]]*int(rows[0][0])+rows
-    H={x:i for i,x in enumerate(h)}
-    K=sorted({x.split('_')[0] for x in h if x.startswith('k') and x.endswith('_x')})
-    eps=[l.split() for l in open(kw) if not l.startswith('#') and l.strip()]
+import sys, os, math
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..'))
+from trace_io import KA, Trace
+def run(trace, kw):
+    tr=Trace(trace, kw); rows, H, K = tr.rows, tr.H, tr.K
     rem=[]; never=0; n=0
-    for e in eps[1:]:
-        s,en=int(e[1]),int(e[2])
+    for s, en, _, _ in tr.eps[1:]:
         if en>=len(rows): continue
         n+=1
         b=lambda t:(rows[t][1],rows[t][2]); p=lambda t,k:(rows[t][H[k+'_x']],rows[t][H[k+'_y']])

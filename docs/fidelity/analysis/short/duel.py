@@ -1,15 +1,15 @@
 #!/usr/bin/env python3
 """Duels at the holder: what happens when a taker first reaches the ball a keeper holds.
-Usage: duel.py TRACE.csv[.gz] EPISODES.kwy (mech.py's conventions)."""
-import sys, gzip, csv, math, collections
-exec(open(__import__('os').path.join(__import__('os').path.dirname(__file__), 'mech.py')).read().split("# 1. team possession")[0].replace("print(f\"{len(K)}v","_=(f\"{len(K)}v"))
-hdrs = hdr
-res = collections.Counter(); kicks = []; firstk = collections.Counter(); spd = []; tdist = []; near_n = []
-for t in valid:
-    u = t-1
-    if not (tkick(u) and not tkick(u-1) and epi[u-1] == epi[u]): continue
-    h = holder(u-1)
-    if not h: continue
+Usage: duel.py TRACE.csv[.gz] EPISODES.kwy (trace_io.py's conventions)."""
+import sys, os, math, collections
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..'))
+from trace_io import KA, Trace, q, mean, d
+tr = Trace(sys.argv[1], sys.argv[2])
+rows, T, epi = tr.rows, tr.T, tr.epi
+pos, ball, kicked, tkick = tr.pos, tr.ball, tr.kicked, tr.taker_near
+starts = tr.duel_starts()
+res = collections.Counter(); kicks = []; firstk = collections.Counter(); tdist = []; near_n = []
+for u, h in starts:
     e = epi[u]
     # next 6 rows: holder kicks, and outcome
     nk = 0; out = None; fk = None
@@ -25,25 +25,18 @@ n = sum(res.values())
 print("contested starts", n, {k: round(v/n, 3) for k, v in res.most_common()})
 print("  holder kicks in next 6 cycles q", q(kicks), "mean", mean(kicks), " first kick at (cycles after):", dict(sorted(((str(k), v) for k, v in firstk.items()))))
 print("  takers kickable at start", collections.Counter(near_n), " holder-ball dist q", q(tdist))
-both = collections.Counter(); sp_alone = []; sp_both = []; coll = collections.Counter()
-for t in valid:
-    u = t-1
-    if not (tkick(u) and not tkick(u-1) and epi[u-1] == epi[u]): continue
-    h = holder(u-1)
-    if not h or u+1 >= len(rows) or epi[u+1] != epi[u]: continue
-    if not kicked(u+1, h): continue
+# The holder's kick in the duel's first cycle.
+first = [(u, h) for u, h in starts if u+1 < len(rows) and epi[u+1] == epi[u] and kicked(u+1, h)]
+both = collections.Counter(); sp_alone = []; sp_both = []
+for u, h in first:
     tk = any(kicked(u+1, x) for x in T)
     s = d(ball(u+1), ball(u))
     both['taker kicked too' if tk else 'holder alone'] += 1
     (sp_both if tk else sp_alone).append(round(s, 2))
 print("first-cycle holder kicks:", dict(both), " ball move after: alone q", q(sp_alone), " both q", q(sp_both))
 still = collections.Counter(); angs = []; angs_still = []
-for t in valid:
-    u = t-1
-    if not (tkick(u) and not tkick(u-1) and epi[u-1] == epi[u]): continue
-    h = holder(u-1)
-    if not h or u+2 >= len(rows) or epi[u+2] != epi[u]: continue
-    if not kicked(u+1, h): continue
+for u, h in first:
+    if u+2 >= len(rows) or epi[u+2] != epi[u]: continue
     mv = (ball(u+1)[0]-ball(u)[0], ball(u+1)[1]-ball(u)[1])
     if math.hypot(*mv) < 1: continue
     x = min(T, key=lambda x: d(pos(u, x), ball(u)))
@@ -51,6 +44,6 @@ for t in valid:
     a = abs(math.degrees(math.atan2(mv[1], mv[0]) - math.atan2(tv[1], tv[0]))) % 360; a = min(a, 360-a)
     s = tkick(u+1) or tkick(u+2)
     still['taker kickable again' if s else 'clear'] += 1
-    angs.append(round(a)); 
+    angs.append(round(a))
     if s: angs_still.append(round(a))
 print("fast first kicks:", dict(still), " angle kick vs taker q", q(angs), " of those caught", q(angs_still))

@@ -1,19 +1,18 @@
 #!/usr/bin/env python3
 """How open the holder's teammates are at the start of a duel (true positions): the hand-coded
 pass score 4 x nearest-taker distance + smallest angle against the hold score 90.
-Usage: duel_open.py TRACE.csv[.gz] EPISODES.kwy (mech.py's conventions)."""
-import sys, gzip, csv, math, collections
-exec(open(__import__('os').path.join(__import__('os').path.dirname(__file__), 'mech.py')).read().split("# 1. team possession")[0].replace("print(f\"{len(K)}v","_=(f\"{len(K)}v"))
+Usage: duel_open.py TRACE.csv[.gz] EPISODES.kwy (trace_io.py's conventions)."""
+import sys, os, math, collections
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..'))
+from trace_io import Trace, q, d
+tr = Trace(sys.argv[1], sys.argv[2])
+K, T, pos = tr.K, tr.T, tr.pos
 def ang(at, a, b):
     x = math.atan2(a[1]-at[1], a[0]-at[0]) - math.atan2(b[1]-at[1], b[0]-at[0])
     x = (x + math.pi) % (2*math.pi) - math.pi
     return abs(math.degrees(x))
 best=[]; nd=[]; over=0; n=0; mk=[]
-for t in valid:
-    u = t-1
-    if not (tkick(u) and not tkick(u-1) and epi[u-1] == epi[u]): continue
-    h = holder(u-1)
-    if not h: continue
+for u, h in tr.duel_starts():
     hp = pos(u, h); sc = []
     for k in K:
         if k == h: continue

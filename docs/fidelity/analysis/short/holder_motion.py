@@ -1,18 +1,14 @@
 """Initial phase (cycles 5-28 after a reset): how much the initial holder moves, how its distance to
 the diagonal keeper changes, and how often that distance crosses a see-quantisation bin
 (calcQuantDist: exp(round(ln d,1)) rounded to 0.1) - each crossing is a jump of ~4.3 m at 43 m."""
-import sys, gzip, csv, math, collections
+import sys, os, math, collections
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..'))
+from trace_io import Trace
 def qd(d): return round(math.exp(round(math.log(d+1e-10),1)),1)
-def run(tr, kw):
-    op=gzip.open if tr.endswith('gz') else open
-    r=csv.reader(op(tr,'rt')); h=next(r); rows=[[float(x) for x in l] for l in r]
-    if rows[0][0]>0: rows=[rows[0]]*int(rows[0][0])+rows
-    H={x:i for i,x in enumerate(h)}
-    K=sorted({x.split('_')[0] for x in h if x.startswith('k') and x.endswith('_x')})
-    eps=[l.split() for l in open(kw) if not l.startswith('#') and l.strip()]
+def run(trace, kw):
+    tr=Trace(trace, kw); rows, H, K = tr.rows, tr.H, tr.K
     mv=[]; path=[]; jumps=[]; dd=[]; kicks=[]; bodies=[]
-    for e in eps[1:]:
-        s,en=int(e[1]),int(e[2])
+    for s, en, _, _ in tr.eps[1:]:
         if en>=len(rows) or en-s<30: continue
         p=lambda t,k:(rows[t][H[k+'_x']],rows[t][H[k+'_y']])
         b=(rows[s][1],rows[s][2]); d=lambda a,c: math.hypot(a[0]-c[0],a[1]-c[1])

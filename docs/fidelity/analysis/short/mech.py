@@ -1,36 +1,13 @@
 #!/usr/bin/env python3
 """Extra mechanism metrics for a Takeaway trace (reference CSV format) + .kwy.
-Usage: mech.py TRACE.csv[.gz] EPISODES.kwy   (reuses trace_metrics.py's conventions)"""
-import sys, gzip, csv, math, collections
-KA = 1.085
-def opn(p): return gzip.open(p, 'rt') if p.endswith('.gz') else open(p)
-def q(xs, ps=(0.1, 0.25, 0.5, 0.75, 0.9)):
-    xs = sorted(xs); n = len(xs)
-    return [round(xs[min(n-1, int(p*n))], 2) for p in ps] if n else []
-mean = lambda xs: round(sum(xs)/len(xs), 2) if xs else None
-rd = csv.reader(opn(sys.argv[1])); hdr = next(rd); rows = [[float(x) for x in r] for r in rd]
-if rows[0][0] > 0: rows = [rows[0]]*int(rows[0][0]) + rows  # our trace starts at cycle 1: index rows by cycle
-H = {h: i for i, h in enumerate(hdr)}
-K = sorted({h.split('_')[0] for h in hdr if h.startswith('k') and h.endswith('_x')})
-T = sorted({h.split('_')[0] for h in hdr if h.startswith('t') and h.endswith('_x')}); P = K + T
-eps = []
-for l in open(sys.argv[2]):
-    if l.startswith('#') or not l.strip(): continue
-    a = l.split(); eps.append((int(a[1]), int(a[2]), int(a[3]), a[4]))
-ends = {e[1] for e in eps}; epi = [None]*len(rows)
-for e in eps:
-    for t in range(e[0], min(e[1], len(rows))): epi[t] = e
-pos = lambda t, p: (rows[t][H[p+'_x']], rows[t][H[p+'_y']])
-ball = lambda t: (rows[t][1], rows[t][2])
-cnt = lambda t, p, c: rows[t][H[p+'_'+c]]
-d = lambda a, b: math.hypot(a[0]-b[0], a[1]-b[1])
-valid = [t for t in range(1, len(rows)) if epi[t-1] and t not in ends and epi[t] == epi[t-1]]
+Usage: mech.py TRACE.csv[.gz] EPISODES.kwy   (reads the trace with ../../trace_io.py)"""
+import sys, os, math, collections
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..'))
+from trace_io import KA, Trace, q, mean, d
+tr = Trace(sys.argv[1], sys.argv[2])
+rows, H, K, T, P, eps, ends, epi, valid = tr.rows, tr.H, tr.K, tr.T, tr.P, tr.eps, tr.ends, tr.epi, tr.valid
+pos, ball, cnt, kicked, holder, tkick, ntk = tr.pos, tr.ball, tr.cnt, tr.kicked, tr.holder, tr.taker_near, tr.nearest_taker
 play = len(valid)
-kicked = lambda t, p: cnt(t, p, 'kicks') > cnt(t-1, p, 'kicks')
-def holder(t):
-    c = [(d(pos(t, k), ball(t)), k) for k in K if d(pos(t, k), ball(t)) < KA]; return min(c)[1] if c else None
-tkick = lambda t: any(d(pos(t, x), ball(t)) < KA for x in T)
-ntk = lambda t, k: min(d(pos(t, k), pos(t, x)) for x in T)
 print(f"{len(K)}v{len(T)}: {len(eps)} episodes, {play} play cycles, mean dur {mean([e[2] for e in eps])/10:.2f} s")
 # 1. team possession timeline: per play cycle, state = K (a keeper kickable, no taker), T (taker kickable),
 #    F (free ball). Team-possession spell: from first K until first T-kickable row.

@@ -1,8 +1,13 @@
 #!/usr/bin/env python3
 """Takers' first touches per 100 s of play, by what came before, and how often they end the episode.
-Usage: touch.py TRACE.csv[.gz] EPISODES.kwy (mech.py's conventions)."""
-import sys, gzip, csv, math, collections
-exec(open(__import__('os').path.join(__import__('os').path.dirname(__file__), 'mech.py')).read().split("# 1. team possession")[0].replace("print(f\"{len(K)}v","_=(f\"{len(K)}v"))
+Usage: touch.py TRACE.csv[.gz] EPISODES.kwy (trace_io.py's conventions)."""
+import sys, os, math, collections
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..'))
+from trace_io import KA, Trace, q, mean, d
+tr = Trace(sys.argv[1], sys.argv[2])
+rows, K, T, epi, valid = tr.rows, tr.K, tr.T, tr.epi, tr.valid
+pos, ball, kicked, holder, tkick = tr.pos, tr.ball, tr.kicked, tr.holder, tr.taker_near
+play = len(valid)
 S = play/10.0
 # taker touch events: rows where some taker kickable, previous row not
 ev = collections.Counter(); ends = collections.Counter()
