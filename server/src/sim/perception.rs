@@ -4,10 +4,12 @@
 //! [`WorldModel`]; the decision code then runs on the model's picture of the field.
 //!
 //! Modelled, with the upstream source of each rule:
-//! - **Cadence.** rcssserver sends a `see` every 150 ms (normal view, `SyncTimer`) and the
-//!   player thinks 80 ms into each 100 ms cycle (`synch_offset = 80`), so a fresh `see` is there
-//!   in 2 of 3 cycles; each player's phase is its own (drawn once). With `visible_angle = 720`
-//!   every object is in view.
+//! - **Cadence.** rcssserver's synch timer (`SyncTimer::run`) sends visuals on 37.5 ms ticks and
+//!   a player with the normal view every 4th tick, with `think` 80 ms into each 100 ms cycle
+//!   (`synch_offset = 80`): in 3 of the 4 tick phases a fresh `see` is there in 2 of 3 cycles, in
+//!   the fourth in 1 of 3, its other sight coming just after a decision
+//!   ([`WorldModel::sees`]). Each player's phase is its own (drawn once). With
+//!   `visible_angle = 720` every object is in view.
 //! - **Quantisation** (`VisualSenderPlayerV1`): distances log-quantised (`calcQuantDist`, step
 //!   0.1), directions to 1° ([`crate::sim::observe`]); velocities from change info.
 //! - **Missing information** (the same sender, by quantised distance): the ball's change info
@@ -26,12 +28,14 @@
 //!   team, and one without a team is an opponent when near or far beyond every candidate.
 //! - **Between sights** (`WorldModel::updateAfterSenseMessage`): objects move on by their
 //!   believed velocity; the player's own kick is added to the ball (`processLastCommand`).
-//! - **Hearing** (`KeepawayPlayer::makeSayMessage`, `hear_max = 1`): each cycle a player hears
-//!   one teammate within 50 m (`audio_cut_dist`), who tells the ball when it saw it this cycle
-//!   from within 20 m. It also tells its own position, which never lands: the framework decodes
-//!   the message with the listener's number (`decodeStr(..., getPlayerNumber())` in
-//!   `processPlayerMessage`), so `OurPos` names the listener and `processPerfectHearInfo`
-//!   drops it (docs/fidelity/say-messages-2t.md).
+//! - **Hearing** (`KeepawayPlayer::makeSayMessage`, `WMBallInfo::process`, `hear_max = 1`):
+//!   each cycle a player hears one teammate within 50 m (`audio_cut_dist`), after its own
+//!   decision (rcssserver passes a `say` on when it arrives): the ball the sender saw this cycle
+//!   from within 20 m, or its pass; the listener takes it only for a ball it never saw or more
+//!   than 3 m away with old change info ([`WorldModel::hear`]). The sender's own position never
+//!   lands: the framework decodes the message with the listener's number
+//!   (`decodeStr(..., getPlayerNumber())` in `processPlayerMessage`), so `OurPos` names the
+//!   listener and `processPerfectHearInfo` drops it (docs/fidelity/say-messages-2t.md).
 //! - **Confidence** `1 − age/100` (`Object::getConfidence`); the decisions use the thresholds
 //!   0.88 for players and 0.90 for the ball (`PlayerSettings`). At each reset the referee's
 //!   `training` message wipes the model (`WorldModel::resetEpisode`): nothing is known until
@@ -128,11 +132,31 @@ pub enum Look {
     At(V2),
 }
 
+/// The ball as a say message tells it (`BallInfo`): where it is and how fast, and how many
+/// cycles the listener moves it on (1 for what the sender believes now, 0 for the ball after
+/// the sender's pass kick, which is already a cycle ahead).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BallReport {
+    pub pos: V2,
+    pub vel: V2,
+    pub ahead: u32,
+}
+
 /// Which side a player is on and its index there.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Me {
     Keeper(usize),
     Taker(usize),
+}
+
+impl Me {
+    /// My own body in the true state.
+    pub fn body_in(self, keepers: &[Player], takers: &[Player]) -> Player {
+        match self {
+            Me::Keeper(k) => keepers[k],
+            Me::Taker(t) => takers[t],
+        }
+    }
 }
 
 /// One player's world model.
@@ -141,7 +165,8 @@ pub struct WorldModel {
     pub ball: Belief,
     pub keepers: [Belief; MAX_KEEPERS],
     pub takers: [Belief; MAX_TAKERS],
-    /// Cycles `c` with `c % 3 == phase` bring no fresh `see`.
+    /// Which of the four visual ticks of rcssserver's synch timer my sights fall on
+    /// ([`WorldModel::sees`]).
     pub phase: u8,
     /// My neck relative to my body (radians), as my last neck command left it.
     #[serde(default)]
@@ -154,7 +179,7 @@ impl WorldModel {
             ball: Belief::default(),
             keepers: [Belief::default(); MAX_KEEPERS],
             takers: [Belief::default(); MAX_TAKERS],
-            phase: phase % 3,
+            phase: phase % 4,
             neck: 0.0,
         }
     }
@@ -171,9 +196,26 @@ impl WorldModel {
         }
     }
 
-    /// Whether a `see` arrives before this cycle's decision.
+    /// Whether a `see` arrives before this cycle's decision. rcssserver's `SyncTimer::run`
+    /// sends visuals on 37.5 ms ticks (at 40, 80, 120, 150, 190, 230, 270 and 300 ms of its
+    /// 300 ms period; steps at 100, 200, 300; `think` at 80, 180, 280) and a player with the
+    /// normal view every 4th tick, so its two sights per period fall on ticks `phase` and
+    /// `phase + 4`: phases 1–3 see before the decision in 2 of 3 cycles, phase 0 in only the
+    /// first, and its second sight (190 ms) comes after the decision of the second cycle
+    /// ([`WorldModel::sees_late`]). Cycle `3k` is the period's first.
     pub fn sees(&self, cycle: u64) -> bool {
-        cycle % 3 != u64::from(self.phase)
+        match (self.phase, cycle % 3) {
+            (0, k) => k == 0,
+            (1, k) => k != 1,
+            (2, k) => k != 0,
+            (_, k) => k != 2,
+        }
+    }
+
+    /// Whether this cycle's state reaches me in a `see` only after my decision (phase 0's
+    /// second sight); it shapes the next decision, one cycle old.
+    pub fn sees_late(&self, cycle: u64) -> bool {
+        self.phase == 0 && cycle % 3 == 1
     }
 
     /// Moves every belief on by one cycle (objects keep their believed velocities).
@@ -202,10 +244,7 @@ impl WorldModel {
         rng: &mut Pcg64Mcg,
     ) {
         let c = cycle as i64;
-        let self_pl = match me {
-            Me::Keeper(k) => keepers[k],
-            Me::Taker(t) => takers[t],
-        };
+        let self_pl = me.body_in(keepers, takers);
         self.predict(p);
         let own = Belief {
             pos: self_pl.pos,
@@ -219,9 +258,24 @@ impl WorldModel {
             Me::Keeper(k) => self.keepers[k] = own,
             Me::Taker(t) => self.takers[t] = own,
         }
-        if !self.sees(cycle) {
-            return;
+        if self.sees(cycle) {
+            self.see(p, me, (ball, keepers, takers), cycle, rng);
         }
+    }
+
+    /// One `see` message of the true state `(ball, keepers, takers)` at `cycle`: before this
+    /// cycle's decision ([`WorldModel::update`]) or, for the late phase, after it
+    /// ([`WorldModel::sees_late`]).
+    pub fn see(
+        &mut self,
+        p: &Params,
+        me: Me,
+        (ball, keepers, takers): (&Ball, &[Player], &[Player]),
+        cycle: u64,
+        rng: &mut Pcg64Mcg,
+    ) {
+        let c = cycle as i64;
+        let self_pl = me.body_in(keepers, takers);
         let o = self_pl.pos;
         // The ball: position always; velocity only with its change info.
         self.ball.pos = quantize_point(o, ball.pos);
@@ -502,20 +556,99 @@ impl WorldModel {
         }
     }
 
-    /// A teammate's say message: the ball, if the sender saw it from near, fills in what this
-    /// cycle's own sight lacked (its velocity, or all of it). The sender's own position in the
-    /// message never lands (the framework's decoding bug, module docs).
-    pub fn hear(&mut self, ball: Option<&Ball>, cycle: u64) {
+    /// What my say message tells about the ball after I decided `cmd` this cycle
+    /// (`KeepawayPlayer::makeSayMessage`): the ball if I saw it this cycle from within 20 m (with
+    /// its change info) or within `visible_distance`, or if my kick sends it out of my reach.
+    /// Kicking, I tell the ball after my kick when it is a pass (it ends more than the kickable
+    /// distance + 0.2 m from where I will be), else where it lies, at rest.
+    pub fn ball_report(
+        &self,
+        p: &Params,
+        me: &Player,
+        cmd: Command,
+        cycle: u64,
+    ) -> Option<BallReport> {
         let c = cycle as i64;
-        if let Some(b) = ball {
-            if self.ball.seen < c {
-                self.ball.pos = b.pos;
-                self.ball.seen = c;
+        let b = self.ball;
+        let dist = (b.pos - me.pos).norm();
+        let ka = p.kickable_area();
+        // `predictBallInfoAfterCommand`: the ball one cycle on, with my kick if I kick.
+        let mut vel = b.vel;
+        if let Command::Kick { power, dir } = cmd {
+            let ball = Ball {
+                pos: b.pos,
+                vel: b.vel,
+                accel: V2::zeros(),
+            };
+            vel += polar(
+                kick_rate_for(p, me, &ball) * power.clamp(0.0, p.max_power),
+                me.body + dir.to_radians(),
+            );
+            if vel.norm() > p.ball_speed_max {
+                vel *= p.ball_speed_max / vel.norm();
             }
-            if self.ball.vel_seen < c {
-                self.ball.vel = b.vel;
-                self.ball.vel_seen = c;
+        }
+        let (ball_next, vel_next) = (b.pos + vel, vel * p.ball_decay);
+        let mut me_next = *me;
+        skills::predict_after(p, cmd, &mut me_next);
+        let seen_now = b.seen == c;
+        let good = (seen_now && b.vel_seen == c && dist < FAR)
+            || (seen_now && dist < VISIBLE_DISTANCE)
+            || (dist < ka && (ball_next - me_next.pos).norm() > ka);
+        if !good {
+            return None;
+        }
+        if dist < ka {
+            // `predictAgentPos(1, 0)`: where I drift to without a command.
+            let drift = me.pos + me.vel;
+            if matches!(cmd, Command::Kick { .. }) && (ball_next - drift).norm() > ka + 0.2 {
+                return Some(BallReport {
+                    pos: ball_next,
+                    vel: vel_next,
+                    ahead: 0,
+                });
             }
+            return Some(BallReport {
+                pos: b.pos,
+                vel: V2::zeros(),
+                ahead: 1,
+            });
+        }
+        Some(BallReport {
+            pos: b.pos,
+            vel: b.vel,
+            ahead: 1,
+        })
+    }
+
+    /// A teammate's ball report, heard after my own decision of this cycle (rcssserver passes
+    /// a `say` on when the sender's command arrives, after every player got its `think`), so it
+    /// can only shape the next one. tjpalmer/keepaway `WMBallInfo::process`: the report is moved
+    /// on by its cycle count (decay 0.94, as written there) and taken only if I never saw the
+    /// ball, or the ball is more than 3 m from me and my change info is more than 3 cycles old,
+    /// or older than the report's cycle count with a velocity 0.3 off; then
+    /// `processPerfectHearInfoBall` with confidence `0.99 − count/100`. So a player near the ball
+    /// never learns it by ear.
+    pub fn hear(&mut self, me: &Player, report: BallReport, cycle: u64) {
+        let c = cycle as i64;
+        let (mut pos, mut vel) = (report.pos, report.vel);
+        for _ in 0..report.ahead {
+            pos += vel;
+            vel *= 0.94;
+        }
+        let b = self.ball;
+        let ahead = i64::from(report.ahead);
+        let far = (b.pos - me.pos).norm() > VISIBLE_DISTANCE;
+        let off = (vel - b.vel).norm() > 0.3;
+        let take = b.seen == NEVER
+            || (far && b.vel_seen < c - 3)
+            || (far && off && b.vel_seen < c - ahead);
+        let conf = 0.99 - f64::from(report.ahead) / 100.0;
+        if take && (b.confidence(cycle) < conf || off) {
+            // `getTimeFromConfidence` truncates (1 − conf)·100.
+            self.ball.pos = pos;
+            self.ball.vel = vel;
+            self.ball.seen = c - ((1.0 - conf) * 100.0) as i64;
         }
     }
 
@@ -705,11 +838,6 @@ pub fn heard(team: &[Player], listener: usize, rng: &mut Pcg64Mcg) -> Option<usi
     (0..team.len()).filter(in_range).nth(pick)
 }
 
-/// Whether a sender's say message carries the ball: seen this cycle from within 20 m.
-pub fn says_ball(sender: &Player, ball: &Ball, sees: bool) -> bool {
-    sees && (ball.pos - sender.pos).norm() < FAR
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -718,10 +846,17 @@ mod tests {
     use std::f64::consts::FRAC_PI_2;
 
     #[test]
-    fn sights_come_in_two_of_three_cycles_and_confidence_decays() {
-        let m = WorldModel::new(2);
-        let seen: Vec<bool> = (0..6).map(|c| m.sees(c)).collect();
-        assert_eq!(seen, [true, true, false, true, true, false]);
+    fn sights_follow_the_synch_timer_ticks_and_confidence_decays() {
+        let cadence = |phase: u8| -> Vec<(bool, bool)> {
+            let m = WorldModel::new(phase);
+            (0..6).map(|c| (m.sees(c), m.sees_late(c))).collect()
+        };
+        let (y, n) = ((true, false), (false, false));
+        // Ticks 40 and 190 ms: the second sight comes after the second cycle's think.
+        assert_eq!(cadence(0), [y, (false, true), n, y, (false, true), n]);
+        assert_eq!(cadence(1), [y, n, y, y, n, y]);
+        assert_eq!(cadence(2), [n, y, y, n, y, y]);
+        assert_eq!(cadence(3), [y, y, n, y, y, n]);
         let b = Belief {
             seen: 10,
             vel_seen: 10,
@@ -749,7 +884,7 @@ mod tests {
             vel: v2(1.0, 0.0),
             ..Ball::default()
         };
-        let mut m = WorldModel::new(2);
+        let mut m = WorldModel::new(3);
         m.update(&p, Me::Keeper(0), &ball, &keepers, &takers, 0, &mut rng);
         assert_eq!(m.keepers[0].pos, keepers[0].pos, "myself, exactly");
         assert!((m.ball.pos - ball.pos).norm() < 0.2 && m.ball.vel.x > 0.9);
@@ -768,13 +903,75 @@ mod tests {
         assert!((m.ball.pos.x - (3.0 + 1.0)).abs() < 0.2);
         m.wipe();
         assert_eq!(m.ball.confidence(3), 0.0);
-        // A teammate's say message: the ball lands, its own position does not
-        // (`decodeStr(..., getPlayerNumber())` names the listener).
-        m.hear(Some(&ball), 3);
+        // A teammate's say message: the ball lands (moved on a cycle), its own position does
+        // not (`decodeStr(..., getPlayerNumber())` names the listener).
+        let told = BallReport {
+            pos: ball.pos,
+            vel: ball.vel,
+            ahead: 1,
+        };
+        m.hear(&keepers[0], told, 3);
         assert_eq!(m.keepers[2].confidence(3), 0.0);
+        assert_eq!(m.ball.pos, ball.pos + ball.vel, "the ball, one cycle on");
+        assert!((m.ball.confidence(3) - 0.98).abs() < 1e-12);
+    }
+
+    /// `WMBallInfo::process`: a player that saw the ball lately, or has it within 3 m, does
+    /// not take a teammate's word for it; one whose change info is old and far does.
+    #[test]
+    fn heard_ball_lands_only_for_a_far_ball_without_recent_change_info() {
+        let p = Params::v15().noiseless();
+        let me = Player::at(0.0, 0.0);
+        let told = BallReport {
+            pos: v2(2.0, 0.0),
+            vel: v2(1.0, 0.0),
+            ahead: 1,
+        };
+        let mut m = WorldModel::new(0);
+        m.ball = Belief {
+            pos: v2(1.0, 0.0),
+            seen: 9,
+            vel_seen: 9,
+            ..Belief::default()
+        };
+        m.hear(&me, told, 10);
+        assert_eq!(m.ball.pos, v2(1.0, 0.0), "near: my own sight stands");
+        m.ball.pos = v2(10.0, 0.0);
+        m.hear(&me, told, 10);
+        assert_eq!(m.ball.pos, v2(10.0, 0.0), "change info a cycle old stands");
+        m.ball.vel_seen = 5;
+        m.hear(&me, told, 10);
         assert_eq!(
-            m.ball.pos, ball.pos,
-            "the ball, told by a teammate who saw it"
+            m.ball.pos,
+            v2(3.0, 0.0),
+            "far and old: the teammate's ball, moved on"
+        );
+        assert_eq!(m.ball.seen, 8);
+        // What a sender tells: the ball it sees; after its own pass kick, the ball a cycle on.
+        let mut s = WorldModel::new(0);
+        s.ball = Belief {
+            pos: v2(0.6, 0.0),
+            seen: 10,
+            vel_seen: 10,
+            ..Belief::default()
+        };
+        let r = s
+            .ball_report(&p, &me, Command::None, 10)
+            .expect("seen near");
+        assert_eq!((r.pos, r.vel, r.ahead), (v2(0.6, 0.0), V2::zeros(), 1));
+        let pass = Command::Kick {
+            power: 100.0,
+            dir: 0.0,
+        };
+        let r = s.ball_report(&p, &me, pass, 10).expect("a pass");
+        assert_eq!(r.ahead, 0);
+        assert!(r.pos.x > 2.0 && r.vel.x > 1.5, "{r:?}");
+        s.ball.seen = 9;
+        s.ball.pos = v2(8.0, 0.0);
+        assert_eq!(
+            s.ball_report(&p, &me, Command::None, 10),
+            None,
+            "not seen now"
         );
     }
 

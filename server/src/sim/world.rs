@@ -129,7 +129,7 @@ impl World {
         };
         // Each player's see phase: it connected at its own time.
         for m in world.models.iter_mut() {
-            *m = WorldModel::new(world.streams.perception.random_range(0..3u8));
+            *m = WorldModel::new(world.streams.perception.random_range(0..4u8));
         }
         world.reset();
         Ok(world)
@@ -370,18 +370,6 @@ impl World {
                 );
             }
         }
-        if !*wiped {
-            // One teammate's say message each.
-            for i in 0..hand_coded {
-                let (team, first) = if i < nk { (keepers, 0) } else { (takers, nk) };
-                let Some(j) = perception::heard(team, i - first, &mut streams.perception) else {
-                    continue;
-                };
-                let sender = &team[j];
-                let says = perception::says_ball(sender, ball, models[first + j].sees(*cycle));
-                models[i].hear(says.then_some(&*ball), *cycle);
-            }
-        }
         *wiped = false;
         if learning {
             deciders
@@ -389,6 +377,7 @@ impl World {
                 .update_with(p, config.field, ball, keepers, takers, bounded);
             deciders.learning(macros, (ball, keepers, takers), &mut commands[nk..nk + n]);
         }
+        let mut reports = [None; MAX_BODIES];
         for (i, m) in models[..hand_coded].iter_mut().enumerate() {
             let (b, ks, ts) = m.picture(n);
             let me_pl = if i < nk { ks[i] } else { ts[i - nk] };
@@ -406,11 +395,40 @@ impl World {
                 let sure = m.all_players_confident(n, *cycle);
                 deciders.hand_coded(i, (&b, ks, ts), sure)
             };
+            reports[i] = m.ball_report(p, &me_pl, cmd, *cycle);
             if let Command::Kick { power, dir } = cmd {
                 m.kicked(p, &me_pl, &b, power, dir);
             }
             m.turn_neck(p, &me_pl, cmd, look);
             commands[i] = cmd;
+        }
+        // One teammate's say message each, heard after every decision of this cycle.
+        for i in 0..hand_coded {
+            let (team, first) = if i < nk { (keepers, 0) } else { (takers, nk) };
+            let Some(j) = perception::heard(team, i - first, &mut streams.perception) else {
+                continue;
+            };
+            if let Some(r) = reports[first + j] {
+                models[i].hear(&team[i - first], r, *cycle);
+            }
+        }
+        // A sight that came after the decision: it replaces what the model believed, and my
+        // own kick is added again (`processLastCommand` runs at the next `sense_body`).
+        for (i, m) in models[..hand_coded].iter_mut().enumerate() {
+            if !m.sees_late(*cycle) {
+                continue;
+            }
+            let truth = (&*ball, keepers, takers);
+            m.see(p, who(i), truth, *cycle, &mut streams.perception);
+            if let Command::Kick { power, dir } = commands[i] {
+                let me_pl = who(i).body_in(keepers, takers);
+                let b = Ball {
+                    pos: m.ball.pos,
+                    vel: m.ball.vel,
+                    accel: V2::zeros(),
+                };
+                m.kicked(p, &me_pl, &b, power, dir);
+            }
         }
         self.advance()
     }
