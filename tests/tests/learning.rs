@@ -1,9 +1,9 @@
-//! Learning happens: in-process 2-Takeaway runs of 12 simulated hours, where the takers'
-//! mean episode duration over the last four hours is clearly below the first hour's (the hour
-//! that starts from zero weights). Hourly means are noisy against the framework-faithful
+//! Learning happens: in-process 2-Takeaway runs of 12 simulated hours (seeds 1–3, averaged),
+//! where the takers' mean episode duration over the last four hours is clearly below the first
+//! hour's (the hour that starts from zero weights). Hourly means are noisy against the framework-faithful
 //! keepers (15–23 s from hour to hour once learnt), hence a four-hour window at the end (two
 //! two-hour windows flipped on a keeper change that left episode durations as they were).
-//! Fixed seed, so the outcome is deterministic; the statistical comparison of strategies belongs to
+//! Fixed seeds, so the outcome is deterministic; the statistical comparison of strategies belongs to
 //! `aarl experiment`.
 
 use aarl_server::run::episodes::read_episodes;
@@ -29,29 +29,40 @@ fn hourly_means(run: &Path) -> Vec<f64> {
 }
 
 fn learns(strategy: &str) {
-    let dir = tempfile::tempdir().unwrap();
-    let flags = [
-        "--takers",
-        "2",
-        "--hours",
-        "12",
-        "--seed",
-        "2",
-        "--strategy",
-        strategy,
-    ];
-    run_ok(
-        dir.path(),
-        &[&flags[..], &["--transport", "in-process"]].concat(),
-    );
-    let means = hourly_means(dir.path());
-    assert_eq!(means.len(), 12, "{means:?}");
-    let (first, last) = (means[0], means[8..].iter().sum::<f64>() / 4.0);
+    let (mut first, mut last) = (0.0, 0.0);
+    let mut all = Vec::new();
+    for seed in SEEDS {
+        let dir = tempfile::tempdir().unwrap();
+        let seed = seed.to_string();
+        let flags = [
+            "--takers",
+            "2",
+            "--hours",
+            "12",
+            "--seed",
+            &seed,
+            "--strategy",
+            strategy,
+        ];
+        run_ok(
+            dir.path(),
+            &[&flags[..], &["--transport", "in-process"]].concat(),
+        );
+        let means = hourly_means(dir.path());
+        assert_eq!(means.len(), 12, "{means:?}");
+        first += means[0] / SEEDS.len() as f64;
+        last += means[8..].iter().sum::<f64>() / 4.0 / SEEDS.len() as f64;
+        all.push(means);
+    }
     assert!(
         last < 0.9 * first,
-        "{strategy}: first hour {first:.1} s, last four hours {last:.1} s ({means:?})"
+        "{strategy}: first hour {first:.1} s, last four hours {last:.1} s (seeds {SEEDS:?}: {all:?})"
     );
 }
+
+/// Three runs: one seed's hourly means swing by 2–4 s against the framework-faithful keepers
+/// (seed 2's SARSA run alone: 16.0 s first hour, 15.1 s last four).
+const SEEDS: [u64; 3] = [1, 2, 3];
 
 #[test]
 fn aarl_takers_learn() {

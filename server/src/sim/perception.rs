@@ -42,10 +42,12 @@
 //!   the next `see`.
 //!
 //! Not modelled: the observer's own position error (it triangulates from flags at 0.01 steps),
-//! body directions of others beyond what the `see` gives, `removeGhosts` (it needs the neck
-//! direction, which the simulator does not keep), the framework's guesses of how unseen
-//! opponents move (`updateDynamicObjectForNextCycle`), the closest opponent in a say message
-//! (`OppPos`, sent only for a taker within 3 m) and the opponents' say messages.
+//! body directions of others beyond what the `see` gives, the framework's guesses of how unseen
+//! opponents move and its stopping of a ball that rolls to an opponent
+//! (`updateDynamicObjectForNextCycle`), the collision check on `sense_body`
+//! (`updateAgentAndBallAfterSense`; branch `fidelity/sense-collision`, docs/fidelity.md), the
+//! closest opponent in a say message (`OppPos`, sent only for a taker within 3 m) and the
+//! opponents' say messages.
 
 use crate::sim::commands::Command;
 use crate::sim::commands::kick_rate_for;
@@ -228,18 +230,14 @@ impl WorldModel {
         }
     }
 
-    /// This cycle's update for `me`, from the true state (after the world stepped).
-    #[allow(
-        clippy::too_many_arguments,
-        reason = "the true state, who observes, and the observer's own stream"
-    )]
+    /// This cycle's update for `me` from the true state `(ball, keepers, takers)` after the world
+    /// stepped (`updateAfterSenseMessage`, then the `see`). Not ported: its collision check on
+    /// `sense_body` (`updateAgentAndBallAfterSense`; docs/fidelity.md, "What remains").
     pub fn update(
         &mut self,
         p: &Params,
         me: Me,
-        ball: &Ball,
-        keepers: &[Player],
-        takers: &[Player],
+        (ball, keepers, takers): (&Ball, &[Player], &[Player]),
         cycle: u64,
         rng: &mut Pcg64Mcg,
     ) {
@@ -885,7 +883,8 @@ mod tests {
             ..Ball::default()
         };
         let mut m = WorldModel::new(3);
-        m.update(&p, Me::Keeper(0), &ball, &keepers, &takers, 0, &mut rng);
+        let truth = (&ball, &keepers[..], &takers[..]);
+        m.update(&p, Me::Keeper(0), truth, 0, &mut rng);
         assert_eq!(m.keepers[0].pos, keepers[0].pos, "myself, exactly");
         assert!((m.ball.pos - ball.pos).norm() < 0.2 && m.ball.vel.x > 0.9);
         assert!((m.keepers[2].pos - keepers[2].pos).norm() < 0.6 && m.keepers[2].known);
@@ -899,7 +898,8 @@ mod tests {
         assert!(!m.takers[1].known && m.takers[1].confidence(0) == 1.0);
         assert!(m.all_players_confident(2, 0));
         // Between sights the ball moves on by its believed velocity.
-        m.update(&p, Me::Keeper(0), &ball, &keepers, &takers, 2, &mut rng);
+        let truth = (&ball, &keepers[..], &takers[..]);
+        m.update(&p, Me::Keeper(0), truth, 2, &mut rng);
         assert!((m.ball.pos.x - (3.0 + 1.0)).abs() < 0.2);
         m.wipe();
         assert_eq!(m.ball.confidence(3), 0.0);

@@ -356,19 +356,12 @@ impl World {
         };
         for (i, m) in models[..hand_coded].iter_mut().enumerate() {
             if *wiped {
-                // The training message of the reset came after this cycle's see.
+                // The referee's `training` message goes out in the step that reset the field
+                // (`KeepawayRef::analyse`), before that cycle's `sense_body` and `see`.
                 m.wipe();
-            } else {
-                m.update(
-                    p,
-                    who(i),
-                    ball,
-                    keepers,
-                    takers,
-                    *cycle,
-                    &mut streams.perception,
-                );
             }
+            let truth = (&*ball, keepers, takers);
+            m.update(p, who(i), truth, *cycle, &mut streams.perception);
         }
         *wiped = false;
         if learning {
