@@ -50,19 +50,18 @@ fn plays_like_rcssserver(takers: usize, logs: &[&str]) {
 }
 
 #[test]
-#[ignore = "goal not met yet: 4-Takeaway, seed 1: mean -11 %, out +7.4 points (KS p 0.010 and the median pass) (docs/fidelity.md)"]
+#[ignore = "goal not met yet: 4-Takeaway, seed 1: out +6.7 points (31.7 % against 25.0 %); KS, mean and median pass (docs/fidelity.md)"]
 fn four_takeaway_plays_like_rcssserver() {
     plays_like_rcssserver(4, &["ta4_5v4_40x40.kwy", "ta4_5v4_40x40_b.kwy"]);
 }
 
 #[test]
-#[ignore = "goal not met yet: 3-Takeaway, seed 1: KS p 1.0e-4, mean -12 % (median -6 %, out -0.5 points pass) (docs/fidelity.md)"]
 fn three_takeaway_plays_like_rcssserver() {
     plays_like_rcssserver(3, &["ta3_4v3_40x40.kwy", "ta3_4v3_40x40_trace.kwy"]);
 }
 
 #[test]
-#[ignore = "goal not met yet: 2-Takeaway, seed 1: KS p 3e-13, mean -41 %, median -24 %, out -10.2 points; the start matches, the rest is short (docs/fidelity.md)"]
+#[ignore = "goal not met yet: 2-Takeaway, seed 1: KS p 8e-8, mean -33 %, median -18 %, out -9.2 points; the start matches, the tail is short (docs/fidelity.md)"]
 fn two_takeaway_plays_like_rcssserver() {
     plays_like_rcssserver(2, &["ta2_3v2_40x40.kwy", "ta2_3v2_40x40_b.kwy"]);
 }

@@ -72,7 +72,7 @@ pub enum InterceptModel {
     /// (`getInterceptionPointBall`, which keepaway never calls); kept to reproduce earlier runs.
     Bounded,
     /// The framework's `BasicPlayer::intercept` over `predictCommandToInterceptBall`
-    /// ([`crate::sim::skills::intercept`]), without `interceptClose` (the default).
+    /// ([`crate::sim::skills::intercept`]), with `interceptClose` within 3 cycles (the default).
     #[default]
     Framework,
 }

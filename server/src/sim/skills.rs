@@ -256,13 +256,13 @@ pub fn intercept_with(
     me: &Player,
     pred: &Predictions,
     (my_cycles, opponent_cycles): (u32, u32),
-    face: f64,
+    (face, opponents): (f64, &[Player]),
     cycle: u64,
     memory: &mut InterceptMemory,
 ) -> Command {
     match model {
         InterceptModel::Bounded => intercept_bounded(p, me, pred, my_cycles, opponent_cycles),
-        InterceptModel::Framework => intercept(p, me, pred, face, cycle, memory),
+        InterceptModel::Framework => intercept(p, me, pred, (face, opponents), cycle, memory),
     }
 }
 
@@ -293,13 +293,12 @@ fn ball_after(p: &Params, pred: &Predictions, cycles: u32) -> V2 {
 /// takes me within 0.5 m of the point turns to face `face` (the framework's global 0°, in the
 /// player's own half-field frame: 0 for keepers, π for takers).
 ///
-/// Not ported: `interceptClose`, the framework's special case for a point less than 3 cycles
-/// away; the move controller is used there too.
+/// A point less than 3 cycles away goes to [`intercept_close`] first.
 pub fn intercept(
     p: &Params,
     me: &Player,
     pred: &Predictions,
-    face: f64,
+    (face, opponents): (f64, &[Player]),
     cycle: u64,
     memory: &mut InterceptMemory,
 ) -> Command {
@@ -381,10 +380,138 @@ pub fn intercept(
     };
     let target = ball_after(p, pred, chosen);
     memory.last = Some((cycle, target));
+    if chosen < 3
+        && let Some(cmd) = intercept_close(p, me, pred, face, opponents)
+    {
+        return cmd;
+    }
     if (drift(p, me.pos, me.vel, chosen.min(4)) - target).norm() < 0.5 {
         return turn_body_to_point(p, me, me.pos + polar(1.0, face), 1);
     }
     move_command(p, me, target, chosen, 2.5)
+}
+
+/// Where I stand a cycle on after `cmd` (`predictAgentStateAfterCommand`, no noise).
+fn after(p: &Params, me: &Player, cmd: Command) -> Player {
+    let mut next = *me;
+    predict_after(p, cmd, &mut next);
+    next
+}
+
+/// `BasicPlayer::collideWithBall`: a turn (to `face`) or a one-cycle dash that runs me into the
+/// ball next cycle, so both lose their speed; `None` when neither does.
+fn collide_with_ball(p: &Params, me: &Player, pred: &Predictions) -> Option<Command> {
+    let touch = p.ball_size + p.player_size;
+    let ball_next = pred.ball_pos[1];
+    if (pred.ball_pos[0] - me.pos).norm() > pred.ball_vel[0].norm() + p.player_speed_max {
+        return None;
+    }
+    let turn = turn_body_to_point(p, me, me.pos + polar(1.0, 0.0), 1);
+    if (after(p, me, turn).pos - ball_next).norm() < touch {
+        return Some(turn);
+    }
+    let dash = dash_to_point(p, me, ball_next, 1);
+    ((after(p, me, dash).pos - ball_next).norm() < touch).then_some(dash)
+}
+
+/// `BasicPlayer::interceptClose` (tjpalmer/keepaway `player/BasicPlayer.cc`), for a ball I can
+/// reach within 3 cycles: a single dash onto the circle of `player_size + ball_size +
+/// kickable_margin/6` around the ball's next position along my body line (the point farther
+/// towards `face`, the framework's 0° in my own half-field frame), else a dash at the ball, when
+/// it leaves the ball within 0.95 of the kickable distance; with no opponent within 3 m, a turn
+/// towards `face` (now, or over two cycles) that keeps the ball within 0.8 of it, then
+/// colliding with the ball on purpose, stopping before turning, any such turn, the dash.
+/// `None` when nothing works (`predictCommandToInterceptBall` then moves as usual).
+///
+/// Two upstream quirks kept: the collision turn aims at global 0° (`VecPosition(1, 0, POLAR)`),
+/// and the dash is predicted with its power truncated to an integer (`(int)dPower`). The branch
+/// for a ball farther than `3·1.05 + 1.94·3 + 1.085` m can never pass its own distance tests.
+fn intercept_close(
+    p: &Params,
+    me: &Player,
+    pred: &Predictions,
+    face: f64,
+    opponents: &[Player],
+) -> Option<Command> {
+    const ANG_THRESHOLD: f64 = 25.0;
+    let ka = p.kickable_area();
+    let reach = 3.0 * p.player_speed_max + (1.0 + p.ball_decay) * p.ball_speed_max + ka;
+    let (ball1, ball2) = (pred.ball_pos[1], pred.ball_pos[2]);
+    if (pred.ball_pos[0] - me.pos).norm() > reach {
+        return None;
+    }
+    let collide = collide_with_ball(p, me, pred);
+    let pos1 = drift(p, me.pos, me.vel, 1);
+    let ang_turn = norm_angle(face - me.body).to_degrees();
+    let opp_close = opponents.iter().any(|o| (o.pos - me.pos).norm() < 3.0);
+    let dash_lands = |cmd: Command| (after(p, me, cmd).pos - ball1).norm() < 0.95 * ka;
+    // The body line through where I drift to, against the circle around the ball.
+    let u = polar(1.0, me.body);
+    let r = p.player_size + p.ball_size + p.kickable_margin / 6.0;
+    let w = pos1 - ball1;
+    let b = u.dot(&w);
+    let disc = b * b - (w.norm_squared() - r * r);
+    let mut dash1 = None;
+    if disc >= 0.0 {
+        let (mut s1, s2) = (pos1 + u * (-b - disc.sqrt()), pos1 + u * (-b + disc.sqrt()));
+        let forward = polar(1.0, face);
+        if s2.dot(&forward) > s1.dot(&forward) {
+            s1 = s2;
+        }
+        for s in [s1, s2] {
+            let power = power_for_dash(p, s - me.pos, me.body, me.vel, 1);
+            let truncated = Command::Dash {
+                power: power.trunc(),
+            };
+            if dash_lands(truncated) {
+                dash1 = Some(Command::Dash { power });
+                break;
+            }
+        }
+    }
+    if dash1.is_none() {
+        let at_ball = dash_to_point(p, me, ball1, 1);
+        if dash_lands(at_ball) {
+            dash1 = Some(at_ball);
+        }
+    }
+    if opp_close && dash1.is_some() {
+        return dash1;
+    }
+    let turn = turn_body_to_point(p, me, pos1 + polar(1.0, face), 1);
+    let turned = after(p, me, turn);
+    let mut any_turn = None;
+    if (turned.pos - ball1).norm() < 0.8 * ka {
+        any_turn = Some(turn);
+        if norm_angle(face - turned.body).to_degrees().abs() < ANG_THRESHOLD {
+            return Some(turn);
+        }
+    }
+    // A second turn from where the first leaves me (`predictStateAfterTurn`).
+    let ang = norm_angle(face - turned.body).to_degrees();
+    let twice = after(
+        p,
+        &turned,
+        Command::Turn {
+            moment: angle_for_turn(p, ang, turned.vel.norm()),
+        },
+    );
+    if (twice.pos - ball2).norm() < 0.8 * ka {
+        any_turn = Some(turn);
+        if norm_angle(face - twice.body).to_degrees().abs() < ANG_THRESHOLD {
+            return Some(turn);
+        }
+    }
+    if ang_turn.abs() > ANG_THRESHOLD {
+        if collide.is_some() {
+            return collide;
+        }
+        let stop = dash_to_point(p, me, me.pos, 1);
+        if (after(p, me, stop).pos - ball2).norm() < 0.8 * ka {
+            return Some(stop);
+        }
+    }
+    any_turn.or(dash1)
 }
 
 /// The move controller of [`InterceptModel::Bounded`]: [`move_command`] with a 7° gate on
@@ -709,7 +836,7 @@ mod tests {
             },
         );
         let mut memory = InterceptMemory::default();
-        let cmd = intercept(&p, &me, &pred, 0.0, 40, &mut memory);
+        let cmd = intercept(&p, &me, &pred, (0.0, &[]), 40, &mut memory);
         let (at, point) = memory.last.unwrap();
         assert_eq!(at, 40);
         assert!(
@@ -741,11 +868,47 @@ mod tests {
             body: 1.0,
             ..Player::default()
         };
-        let cmd = intercept(&p, &facing_left, &still, 0.0, 41, &mut memory);
+        let cmd = intercept(&p, &facing_left, &still, (0.0, &[]), 41, &mut memory);
         assert!(
             matches!(cmd, Command::Turn { moment } if moment < 0.0),
             "{cmd:?}"
         );
+    }
+
+    /// `interceptClose`: a ball rolling at me from 1.6 m ends in my kickable area, not in my body;
+    /// a ball out of its reach is left to the usual controller.
+    #[test]
+    fn intercept_close_meets_a_near_ball_without_running_into_it() {
+        let p = Params::v15().noiseless();
+        let mut rng = Pcg64Mcg::seed_from_u64(0);
+        let mut me = Player::default();
+        let mut ball = Ball {
+            pos: v2(1.6, 0.4),
+            vel: v2(-0.5, 0.0),
+            ..Ball::default()
+        };
+        let mut met = false;
+        for _ in 0..3 {
+            let mut pred = Predictions::default();
+            pred.update(&p, 40.0, &ball, &[me], &[]);
+            let Some(cmd) = intercept_close(&p, &me, &pred, 0.0, &[]) else {
+                panic!("a ball {:?} away is close", ball.pos - me.pos);
+            };
+            apply(cmd, &mut me, &mut ball, &p, &mut rng);
+            move_ball(&mut ball, &p, &mut rng);
+            crate::sim::physics::move_player(&mut me, &p, &mut rng);
+            let d = (ball.pos - me.pos).norm();
+            assert!(d > p.player_size + p.ball_size, "ran into the ball: {d}");
+            met |= d < p.kickable_area();
+        }
+        assert!(met, "never within reach: {:?} {:?}", me.pos, ball.pos);
+        let far = Ball {
+            pos: v2(15.0, 0.0),
+            ..Ball::default()
+        };
+        let mut pred = Predictions::default();
+        pred.update(&p, 40.0, &far, &[me], &[]);
+        assert_eq!(intercept_close(&p, &me, &pred, 0.0, &[]), None);
     }
 
     #[test]

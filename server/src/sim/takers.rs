@@ -116,7 +116,7 @@ fn intercept(v: &TakerView<'_>, t: usize, memory: &mut skills::InterceptMemory) 
         me,
         v.pred,
         cycles,
-        TAKER_ZERO_DEG,
+        (TAKER_ZERO_DEG, v.keepers),
         v.cycle,
         memory,
     )
