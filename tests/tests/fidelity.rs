@@ -50,7 +50,7 @@ fn plays_like_rcssserver(takers: usize, logs: &[&str]) {
 }
 
 #[test]
-#[ignore = "goal not met yet: 4-Takeaway, seed 1: out +6.7 points (31.7 % against 25.0 %); KS, mean and median pass (docs/fidelity.md)"]
+#[ignore = "goal not met yet: 4-Takeaway, seed 1: out +6.8 points (31.8 % against 25.0 %); KS, mean and median pass (docs/fidelity.md)"]
 fn four_takeaway_plays_like_rcssserver() {
     plays_like_rcssserver(4, &["ta4_5v4_40x40.kwy", "ta4_5v4_40x40_b.kwy"]);
 }
@@ -61,7 +61,7 @@ fn three_takeaway_plays_like_rcssserver() {
 }
 
 #[test]
-#[ignore = "goal not met yet: 2-Takeaway, seed 1: KS p 8e-8, mean -33 %, median -18 %, out -9.2 points; the start matches, the tail is short (docs/fidelity.md)"]
+#[ignore = "goal not met yet: 2-Takeaway, seed 1: KS p 6e-6, mean -30 %, median -19 %, out -8.2 points; the start matches, the tail is short (docs/fidelity.md)"]
 fn two_takeaway_plays_like_rcssserver() {
     plays_like_rcssserver(2, &["ta2_3v2_40x40.kwy", "ta2_3v2_40x40_b.kwy"]);
 }

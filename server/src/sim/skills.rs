@@ -398,15 +398,16 @@ fn after(p: &Params, me: &Player, cmd: Command) -> Player {
     next
 }
 
-/// `BasicPlayer::collideWithBall`: a turn (to `face`) or a one-cycle dash that runs me into the
-/// ball next cycle, so both lose their speed; `None` when neither does.
-fn collide_with_ball(p: &Params, me: &Player, pred: &Predictions) -> Option<Command> {
+/// `BasicPlayer::collideWithBall`: a turn (to `face`, the framework's 0° in my own frame) or a
+/// one-cycle dash that runs me into the ball next cycle, so both lose their speed; `None` when
+/// neither does.
+fn collide_with_ball(p: &Params, me: &Player, pred: &Predictions, face: f64) -> Option<Command> {
     let touch = p.ball_size + p.player_size;
     let ball_next = pred.ball_pos[1];
     if (pred.ball_pos[0] - me.pos).norm() > pred.ball_vel[0].norm() + p.player_speed_max {
         return None;
     }
-    let turn = turn_body_to_point(p, me, me.pos + polar(1.0, 0.0), 1);
+    let turn = turn_body_to_point(p, me, me.pos + polar(1.0, face), 1);
     if (after(p, me, turn).pos - ball_next).norm() < touch {
         return Some(turn);
     }
@@ -423,9 +424,9 @@ fn collide_with_ball(p: &Params, me: &Player, pred: &Predictions) -> Option<Comm
 /// colliding with the ball on purpose, stopping before turning, any such turn, the dash.
 /// `None` when nothing works (`predictCommandToInterceptBall` then moves as usual).
 ///
-/// Two upstream quirks kept: the collision turn aims at global 0° (`VecPosition(1, 0, POLAR)`),
-/// and the dash is predicted with its power truncated to an integer (`(int)dPower`). The branch
-/// for a ball farther than `3·1.05 + 1.94·3 + 1.085` m can never pass its own distance tests.
+/// An upstream quirk kept: the dash is predicted with its power truncated to an integer
+/// (`(int)dPower`). Its branch for a ball farther than `3·1.05 + 1.94·3 + 1.085` m can never pass
+/// its own distance tests, so that case returns `None` at once.
 fn intercept_close(
     p: &Params,
     me: &Player,
@@ -440,7 +441,7 @@ fn intercept_close(
     if (pred.ball_pos[0] - me.pos).norm() > reach {
         return None;
     }
-    let collide = collide_with_ball(p, me, pred);
+    let collide = collide_with_ball(p, me, pred, face);
     let pos1 = drift(p, me.pos, me.vel, 1);
     let ang_turn = norm_angle(face - me.body).to_degrees();
     let opp_close = opponents.iter().any(|o| (o.pos - me.pos).norm() < 3.0);
