@@ -103,8 +103,9 @@ pub fn decide(v: &KeeperView<'_>, k: usize, memory: &mut KeeperMemory) -> (Comma
         // Keepers play on the left: the framework's 0° is global 0°.
         let cycles = (v.pred.keeper_cycles[k], v.pred.fastest_taker_cycles);
         let memory = &mut memory.intercept;
-        let face = (0.0, v.takers);
-        let cmd = skills::intercept_with(v.intercept, p, me, v.pred, cycles, face, v.cycle, memory);
+        let frame = (0.0, v.takers);
+        let cmd =
+            skills::intercept_with(v.intercept, p, me, v.pred, cycles, frame, v.cycle, memory);
         return (cmd, Look::At(v.ball.pos));
     }
     (get_open(v, k), Look::At(V2::zeros()))

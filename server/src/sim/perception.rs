@@ -453,8 +453,7 @@ impl WorldModel {
             Look::Keep => {}
             Look::Body => self.neck = 0.0,
             Look::At(target) => {
-                let mut next = *me;
-                skills::predict_after(p, cmd, &mut next);
+                let next = skills::after(p, me, cmd);
                 let want = norm_angle(dir(target - next.pos) - next.body);
                 self.neck = want.clamp(-MAX_NECK.to_radians(), MAX_NECK.to_radians());
             }
@@ -571,24 +570,19 @@ impl WorldModel {
         let dist = (b.pos - me.pos).norm();
         let ka = p.kickable_area();
         // `predictBallInfoAfterCommand`: the ball one cycle on, with my kick if I kick.
-        let mut vel = b.vel;
-        if let Command::Kick { power, dir } = cmd {
-            let ball = Ball {
-                pos: b.pos,
-                vel: b.vel,
-                accel: V2::zeros(),
-            };
-            vel += polar(
-                kick_rate_for(p, me, &ball) * power.clamp(0.0, p.max_power),
-                me.body + dir.to_radians(),
-            );
-            if vel.norm() > p.ball_speed_max {
-                vel *= p.ball_speed_max / vel.norm();
+        let vel = match cmd {
+            Command::Kick { power, dir } => {
+                let ball = Ball {
+                    pos: b.pos,
+                    vel: b.vel,
+                    accel: V2::zeros(),
+                };
+                kicked_vel(p, me, &ball, b.vel, power, dir)
             }
-        }
+            _ => b.vel,
+        };
         let (ball_next, vel_next) = (b.pos + vel, vel * p.ball_decay);
-        let mut me_next = *me;
-        skills::predict_after(p, cmd, &mut me_next);
+        let me_next = skills::after(p, me, cmd);
         let seen_now = b.seen == c;
         let good = (seen_now && b.vel_seen == c && dist < FAR)
             || (seen_now && dist < VISIBLE_DISTANCE)
@@ -653,17 +647,7 @@ impl WorldModel {
     /// My own kick (`dir` in degrees from the body, as in the command), known from the command
     /// I sent (`processLastCommand`), without its noise.
     pub fn kicked(&mut self, p: &Params, me: &Player, ball: &Ball, power: f64, dir: f64) {
-        let rate = kick_rate_for(p, me, ball);
-        let mut vel = self.ball.vel
-            + polar(
-                rate * power.clamp(0.0, p.max_power),
-                me.body + dir.to_radians(),
-            );
-        let speed = vel.norm();
-        if speed > p.ball_speed_max {
-            vel *= p.ball_speed_max / speed;
-        }
-        self.ball.vel = vel;
+        self.ball.vel = kicked_vel(p, me, ball, self.ball.vel, power, dir);
     }
 
     /// The field as this model pictures it, for the decision code: beliefs as bodies (a
@@ -699,6 +683,21 @@ impl WorldModel {
             .chain(&self.takers[..n])
             .all(|b| b.confidence(cycle) >= PLAYER_CONF)
     }
+}
+
+/// A believed ball velocity `vel` after my kick (`power`, `dir` in degrees from the body) of the
+/// ball at `ball`'s place, without noise (`predictBallInfoAfterCommand`).
+fn kicked_vel(p: &Params, me: &Player, ball: &Ball, vel: V2, power: f64, dir: f64) -> V2 {
+    let mut vel = vel
+        + polar(
+            kick_rate_for(p, me, ball) * power.clamp(0.0, p.max_power),
+            me.body + dir.to_radians(),
+        );
+    let speed = vel.norm();
+    if speed > p.ball_speed_max {
+        vel *= p.ball_speed_max / speed;
+    }
+    vel
 }
 
 /// Probability that the change info (or the number) of an object `d` away is missing.

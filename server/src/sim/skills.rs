@@ -392,7 +392,7 @@ pub fn intercept(
 }
 
 /// Where I stand a cycle on after `cmd` (`predictAgentStateAfterCommand`, no noise).
-fn after(p: &Params, me: &Player, cmd: Command) -> Player {
+pub fn after(p: &Params, me: &Player, cmd: Command) -> Player {
     let mut next = *me;
     predict_after(p, cmd, &mut next);
     next

@@ -373,7 +373,7 @@ impl World {
         let mut reports = [None; MAX_BODIES];
         for (i, m) in models[..hand_coded].iter_mut().enumerate() {
             let (b, ks, ts) = m.picture(n);
-            let me_pl = if i < nk { ks[i] } else { ts[i - nk] };
+            let me_pl = who(i).body_in(&ks, &ts);
             let (cmd, look) = if m.ball.confidence(*cycle) < perception::BALL_CONF {
                 // searchBall, alignNeckWithBody
                 (
