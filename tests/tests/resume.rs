@@ -41,6 +41,7 @@ fn assert_same_run(full: &Path, resumed: &Path) {
         "decisions",
         "agreement_violations",
         "end_reasons",
+        "diagnostics",
     ] {
         assert_eq!(a[key], b[key], "summary.json {key}");
     }

@@ -2,6 +2,7 @@
 //! run's `config.toml`, so every field has the contract default (interface.md, "Learning
 //! defaults") and a partial table is valid.
 
+use crate::learning::state_vector::VarKind;
 use serde::{Deserialize, Serialize};
 
 /// SARSA(λ), tile coding and reward parameters. `Default` is the contract: α 0.125, γ 1,
@@ -63,6 +64,14 @@ pub struct ConfigError {
 }
 
 impl LearnerConfig {
+    /// The tile width of a variable of this kind.
+    pub fn width(&self, kind: VarKind) -> f64 {
+        match kind {
+            VarKind::Distance => self.distance_width,
+            VarKind::Angle => self.angle_width,
+        }
+    }
+
     /// Checks every parameter, so a learner never starts from values that would make its
     /// updates meaningless (γ = 0 divides by zero in look-back advice, a width of 0 makes
     /// every value its own tile at infinity).

@@ -343,13 +343,7 @@ impl Learner {
         if n_actions == 0 || n_actions > MAX_ACTIONS {
             return Err(LearnerError::Actions { got: n_actions });
         }
-        let widths: Vec<f64> = kinds
-            .iter()
-            .map(|k| match k {
-                VarKind::Distance => config.distance_width,
-                VarKind::Angle => config.angle_width,
-            })
-            .collect();
+        let widths: Vec<f64> = kinds.iter().map(|&k| config.width(k)).collect();
         let coder = TileCoder::new(&widths, config.tilings, config.table_bits);
         let weights = coder.slots() * n_actions;
         let active = coder.active();

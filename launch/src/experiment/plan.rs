@@ -735,6 +735,18 @@ mod tests {
             ]
         );
         assert_eq!(p.series[2].config["c"].as_float(), Some(2.0));
+        let text = include_str!("../../assets/experiments/ablation-simulator.toml");
+        let p = parse(text, "ablation-simulator.toml", "a", Overrides::default()).unwrap();
+        assert_eq!(p.series.len(), 3 * 8);
+        let old = p
+            .series
+            .iter()
+            .find(|s| s.variant == "before issue 9" && s.strategy == "keepaway" && s.takers == 2)
+            .unwrap();
+        let world = old.config["world"].as_table().unwrap();
+        assert_eq!(world["perception"].as_str(), Some("exact"));
+        assert_eq!(world["hold_distance"].as_float(), Some(5.0));
+        assert!(p.series.iter().all(|s| !s.learning && s.hours == 2.0));
     }
 
     #[test]

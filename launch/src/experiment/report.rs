@@ -6,6 +6,7 @@ use super::curves::{self, CurvePoint};
 use super::plan::{Plan, REFERENCE_STRATEGY, Series, Threshold};
 use super::results::RunData;
 use super::stats::{self, Spread, Welch};
+use aarl_server::run::diagnostics::DiagnosticsSummary;
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -49,6 +50,42 @@ pub struct SeriesSummary {
     pub mean_episode_seconds: Option<Spread>,
     pub run_wall_seconds: Option<Spread>,
     pub thresholds: Vec<ThresholdTime>,
+    /// What the players did, per run over the whole run (`summary.json` `diagnostics`), then
+    /// mean ± std over runs; absent for runs without those counts (older versions).
+    pub diagnostics: Option<SeriesDiagnostics>,
+}
+
+/// A series' diagnostics: per-run figures spread over its runs.
+#[derive(Debug, Serialize)]
+pub struct SeriesDiagnostics {
+    /// Takers choosing `TackleBall` per decision (`None` for takers deciding in the server).
+    pub takers_tackling: Option<Spread>,
+    /// The takers' mean pairwise distance at decisions, metres.
+    pub takers_spread_m: Option<Spread>,
+    pub passes_per_episode: Option<Spread>,
+    /// Share of the episodes the takers won that ended before any pass.
+    pub taken_before_first_pass: Option<Spread>,
+}
+
+fn series_diagnostics(runs: &[RunData]) -> Option<SeriesDiagnostics> {
+    // A run without a single counted pass or decision predates the counts.
+    let runs: Vec<_> = runs
+        .iter()
+        .map(|r| &r.summary.diagnostics)
+        .filter(|d| d.passes > 0 || d.decisions > 0)
+        .collect();
+    if runs.is_empty() {
+        return None;
+    }
+    let of = |f: &dyn Fn(&DiagnosticsSummary) -> Option<f64>| {
+        stats::spread(&runs.iter().filter_map(|d| f(d)).collect::<Vec<_>>())
+    };
+    Some(SeriesDiagnostics {
+        takers_tackling: of(&|d| d.takers_tackling_mean),
+        takers_spread_m: of(&|d| d.takers_spread_m),
+        passes_per_episode: of(&|d| Some(d.passes_per_episode)),
+        taken_before_first_pass: of(&|d| Some(d.taken_before_first_pass_fraction)),
+    })
 }
 
 #[derive(Debug, Serialize)]
@@ -149,6 +186,7 @@ pub fn summarise(
             mean_episode_seconds: stats::spread(&overall[i]),
             run_wall_seconds: stats::spread(&walls),
             thresholds,
+            diagnostics: series_diagnostics(&runs[i]),
         });
     }
 
@@ -259,6 +297,44 @@ fn label(s: &SeriesSummary) -> String {
     }
 }
 
+/// What the players did in each series of a panel (nothing when no series has the counts).
+fn diagnostics_table<'a>(w: &mut String, series: impl Iterator<Item = &'a SeriesSummary>) {
+    let rows: Vec<_> = series
+        .filter_map(|s| s.diagnostics.as_ref().map(|d| (s, d)))
+        .collect();
+    if rows.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        w,
+        "\nWhat the players did over the whole run (mean ± std over runs): takers choosing \
+         `TackleBall` per decision, the takers' mean pairwise distance at decisions, the keepers' \
+         passes per episode, and the share of the episodes the takers won that ended before the \
+         first pass:\n"
+    );
+    let _ = writeln!(
+        w,
+        "| strategy | takers tackling | takers' spread (m) | passes per episode | taken before the first pass |"
+    );
+    let _ = writeln!(w, "|---|---:|---:|---:|---:|");
+    for (s, d) in rows {
+        let share = d.taken_before_first_pass.as_ref().map(|p| Spread {
+            mean: p.mean * 100.0,
+            std: p.std.map(|v| v * 100.0),
+            ..*p
+        });
+        let _ = writeln!(
+            w,
+            "| {} | {} | {} | {} | {} % |",
+            label(s),
+            spread_cell(d.takers_tackling.as_ref(), 2),
+            spread_cell(d.takers_spread_m.as_ref(), 1),
+            spread_cell(d.passes_per_episode.as_ref(), 2),
+            spread_cell(share.as_ref(), 1)
+        );
+    }
+}
+
 pub fn markdown(sum: &ExperimentSummary) -> String {
     let mut md = String::new();
     let w = &mut md;
@@ -322,6 +398,7 @@ pub fn markdown(sum: &ExperimentSummary) -> String {
                 spread_cell(s.run_wall_seconds.as_ref(), 1)
             );
         }
+        diagnostics_table(w, sum.series.iter().filter(|s| s.takers == n));
         let comps: Vec<&Comparison> = sum.comparisons.iter().filter(|c| c.takers == n).collect();
         if !comps.is_empty() {
             let _ = writeln!(

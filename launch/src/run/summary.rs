@@ -5,6 +5,7 @@ use super::config::RunConfig;
 use aarl_agent::process::TakerStats;
 use aarl_protocol::shm::{ExchangeStats, MessageSummary};
 use aarl_server::EpisodeRecord;
+use aarl_server::run::diagnostics::DiagnosticsSummary;
 use aarl_server::run::episodes::{EndCounts, EpisodeStats, parse_episodes};
 use aarl_server::run::session::SessionReport;
 use anyhow::Context;
@@ -54,6 +55,9 @@ pub struct RunSummary {
     /// tell a complete run from one whose file was cut or changed since (`None` in summaries
     /// of older versions, which cannot be checked).
     pub episodes_csv: Option<EpisodesCheck>,
+    /// Takers tackling per decision, their spread, the keepers' passes and the episodes taken
+    /// before the first pass (the server's counts).
+    pub diagnostics: DiagnosticsSummary,
 }
 
 /// Disagreements by what caused them.
@@ -247,5 +251,10 @@ pub fn summarize(inputs: &SummaryInputs<'_>) -> RunSummary {
         end_reasons: inputs.episodes.ends(),
         messages: MessageSummary::new(inputs.exchange, s.decisions, c.takers),
         episodes_csv: inputs.episodes_csv.cloned(),
+        diagnostics: s.diagnostics.summary(
+            c.takers,
+            inputs.episodes.episodes(),
+            inputs.episodes.ends().taken,
+        ),
     }
 }

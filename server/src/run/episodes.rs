@@ -495,6 +495,8 @@ pub struct Summary {
     pub hold_distance: f64,
     pub episode_timeout: Option<u64>,
     pub end_reasons: EndCounts,
+    /// The keepers' passes and the episodes taken before the first.
+    pub diagnostics: crate::run::diagnostics::DiagnosticsSummary,
 }
 
 /// Writes `value` as pretty JSON to `path` atomically: a temporary file in the same folder,

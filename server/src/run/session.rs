@@ -4,6 +4,7 @@
 //! memory and over the in-process transport, which is why both write the same `episodes.csv`.
 
 use crate::run::checkpoint::Checkpointer;
+use crate::run::diagnostics::Diagnostics;
 use crate::run::episodes::{EpisodeSink, EpisodeStats};
 use crate::sim::world::World;
 use crate::{ActionError, TakerControl};
@@ -69,6 +70,9 @@ pub struct SessionReport {
     pub wall_seconds: f64,
     /// The run was stopped before `cycles` (signal).
     pub interrupted: bool,
+    /// Tackling takers, their spread, the keepers' passes (`summary.json` `diagnostics`).
+    #[serde(default)]
+    pub diagnostics: Diagnostics,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -182,9 +186,14 @@ pub fn run(
                     report.agreement_violations_channel += 1;
                 }
             }
+            report.diagnostics.decision(world);
             episodes.decision(&observations[..n], &actions[..n]);
         }
-        if let Some(record) = world.step() {
+        let (cycle, passes) = (world.cycle(), Diagnostics::before_step(world));
+        let ended = world.step();
+        let reason = ended.map(|r| r.reason);
+        report.diagnostics.stepped(world, &passes, cycle, reason);
+        if let Some(record) = ended {
             stats.add(&record);
             episodes.record(&record)?;
         }

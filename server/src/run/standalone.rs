@@ -123,6 +123,11 @@ pub fn run(opts: &StandaloneOptions) -> Result<Summary, StandaloneError> {
         hold_distance: opts.hold_distance,
         episode_timeout: opts.episode_timeout,
         end_reasons: stats.ends(),
+        diagnostics: served.session.diagnostics.summary(
+            opts.takers,
+            stats.episodes(),
+            stats.ends().taken,
+        ),
     };
     let summary_path = opts.out.join("summary.json");
     write_json_atomic(&summary_path, &summary).map_err(io_at(&summary_path))?;
