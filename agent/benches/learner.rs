@@ -3,10 +3,13 @@
 //! Target ≤ 5 µs. Episodes end every 40 decisions so the trace list is at steady state.
 //! `random`: independent scenes (every decision on cold tiles, the worst case);
 //! `trajectory`: players move ≤ 5 m per decision, as in play. `_with_features` adds
-//! `Features::new` from the scene. bits18 shows the cost of a 4× larger table.
+//! `Features::new` from the scene. bits18 shows the cost of a 4× larger table; bits20 and
+//! bits20_safe keepaway's table size, plain and with its collision-safe hashing (which at
+//! bits16_safe learns exactly the same).
 
 use aarl_agent::argumentation::features::Features;
 use aarl_agent::argumentation::scene::Scene;
+use aarl_agent::learning::learner_config::Hashing;
 use aarl_agent::learning::shaping::{ArgumentationShaping, Shaping, ShapingContext};
 use aarl_agent::learning::state_vector;
 use aarl_agent::{Learner, LearnerConfig};
@@ -59,14 +62,28 @@ fn trajectory_scenes(count: usize) -> Vec<Scene> {
 }
 
 fn decision(c: &mut Criterion) {
-    for (kind, bits, scenes) in [
-        ("random", 16, random_scenes(64)),
-        ("random", 18, random_scenes(64)),
-        ("trajectory", 16, trajectory_scenes(4_000)),
+    for (kind, bits, hashing, scenes) in [
+        ("random", 16, Hashing::Plain, random_scenes(64)),
+        ("random", 18, Hashing::Plain, random_scenes(64)),
+        ("trajectory", 16, Hashing::Plain, trajectory_scenes(4_000)),
+        ("trajectory", 20, Hashing::Plain, trajectory_scenes(4_000)),
+        (
+            "trajectory",
+            16,
+            Hashing::CollisionSafe,
+            trajectory_scenes(4_000),
+        ),
+        (
+            "trajectory",
+            20,
+            Hashing::CollisionSafe,
+            trajectory_scenes(4_000),
+        ),
     ] {
         let features: Vec<Features> = scenes.iter().map(Features::new).collect();
         let config = LearnerConfig {
             table_bits: bits,
+            hashing,
             ..LearnerConfig::default()
         };
         let mut learner = Learner::takeaway(&config, N, 1).unwrap();
@@ -105,7 +122,12 @@ fn decision(c: &mut Criterion) {
         for _ in 0..10_000 {
             run(false);
         }
-        let name = format!("decision_n3_{kind}_bits{bits}");
+        let safe = if hashing == Hashing::CollisionSafe {
+            "_safe"
+        } else {
+            ""
+        };
+        let name = format!("decision_n3_{kind}_bits{bits}{safe}");
         c.bench_function(&name, |b| b.iter(|| black_box(run(false))));
         c.bench_function(&format!("{name}_with_features"), |b| {
             b.iter(|| black_box(run(true)))

@@ -1,8 +1,9 @@
 //! Saving and loading a [`Learner`] mid-run: weights, traces, the exploration generator and
 //! the episode in progress (s_t's tiles, a_t, Φ(s_t, a_t), lp), so a resumed run continues
-//! bit for bit as the uninterrupted one. Format: the 8 bytes `AARLLRN1`, then bincode 2
+//! bit for bit as the uninterrupted one. Format: the 8 bytes `AARLLRN2`, then bincode 2
 //! (standard configuration) of the learner's fields; the decoder refuses more than 1 GiB and
-//! every loaded invariant is checked, so a damaged file is an error, never a panic.
+//! every loaded invariant is checked, so a damaged file is an error, never a panic. Version 2
+//! added `learner.hashing` and the collision table; a version-1 file is refused by name.
 
 use crate::learning::learner_config::LearnerConfig;
 use crate::learning::sarsa::{Episode, Learner, trace_lives};
@@ -12,7 +13,9 @@ use serde::{Deserialize, Serialize};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
-const MAGIC: &[u8; 8] = b"AARLLRN1";
+const MAGIC: &[u8; 8] = b"AARLLRN2";
+/// The format before the collision table (aarl up to issue 9's table-size study).
+const MAGIC_V1: &[u8; 8] = b"AARLLRN1";
 const LIMIT: usize = 1 << 30;
 
 fn bincode_config() -> impl bincode::config::Config {
@@ -33,6 +36,11 @@ pub enum CheckpointError {
     Encode(#[from] bincode::error::EncodeError),
     #[error("not an aarl learner checkpoint (wrong header)")]
     Magic,
+    #[error(
+        "a learner checkpoint of an older aarl (format 1, before learner.hashing): \
+         this version cannot resume it; start the run afresh"
+    )]
+    OldFormat,
     #[error("checkpoint is damaged: {0}")]
     Decode(#[from] bincode::error::DecodeError),
     #[error("checkpoint is inconsistent: {0}")]
@@ -52,6 +60,9 @@ struct Saved<'a> {
     rng: &'a Pcg64Mcg,
     episode: &'a Episode,
     tiles: &'a [u32],
+    /// The collision table's check values (empty with plain hashing) and overflows.
+    check: &'a [u64],
+    overflows: u64,
 }
 
 #[derive(Deserialize)]
@@ -67,6 +78,8 @@ struct Loaded {
     rng: Pcg64Mcg,
     episode: Episode,
     tiles: Vec<u32>,
+    check: Vec<u64>,
+    overflows: u64,
 }
 
 /// Writes `learner` to `w`.
@@ -84,6 +97,11 @@ pub fn save(learner: &Learner, mut w: impl Write) -> Result<(), CheckpointError>
         rng: &learner.rng,
         episode: &learner.episode,
         tiles: &learner.tiles,
+        check: learner
+            .coder
+            .collision_table()
+            .map_or(&[][..], |t| &t.check[..]),
+        overflows: learner.coder.collision_table().map_or(0, |t| t.overflows()),
     };
     bincode::serde::encode_into_std_write(&saved, &mut w, bincode_config())?;
     w.flush()?;
@@ -95,6 +113,9 @@ pub fn load(mut r: impl Read) -> Result<Learner, CheckpointError> {
     let mut magic = [0u8; 8];
     r.read_exact(&mut magic)
         .map_err(|_| CheckpointError::Magic)?;
+    if &magic == MAGIC_V1 {
+        return Err(CheckpointError::OldFormat);
+    }
     if &magic != MAGIC {
         return Err(CheckpointError::Magic);
     }
@@ -129,6 +150,12 @@ pub fn load(mut r: impl Read) -> Result<Learner, CheckpointError> {
     let slots = learner.coder.slots();
     if l.tiles.iter().any(|&s| s as usize >= slots) {
         return Err(invalid(format!("a tile outside the {slots}-slot table")));
+    }
+    if !learner.coder.restore_table(l.check, l.overflows) {
+        return Err(invalid(format!(
+            "the collision table does not fit learner.hashing = {:?} with {slots} slots",
+            l.config.hashing
+        )));
     }
     if l.episode.action >= l.n_actions || !l.episode.phi.is_finite() || !l.episode.lp.is_finite() {
         return Err(invalid(format!("episode state {:?}", l.episode)));
@@ -205,6 +232,7 @@ pub fn load_file(path: &Path) -> Result<Learner, CheckpointError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::learning::learner_config::Hashing;
 
     /// A deterministic stream of states for 2-Takeaway's 11 variables, and which decisions
     /// end an episode.
@@ -231,9 +259,15 @@ mod tests {
 
     #[test]
     fn resume_equals_uninterrupted_bit_for_bit() {
+        resume_with(Hashing::Plain);
+        resume_with(Hashing::CollisionSafe);
+    }
+
+    fn resume_with(hashing: Hashing) {
         let config = LearnerConfig {
             epsilon: 0.2,
             table_bits: 12,
+            hashing,
             ..LearnerConfig::default()
         };
         let mut straight = Learner::takeaway(&config, 2, 42).unwrap();
@@ -253,6 +287,11 @@ mod tests {
         assert_eq!(resumed, straight);
         let bits = |l: &Learner| l.weights().iter().map(|w| w.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&resumed), bits(&straight));
+        if hashing == Hashing::CollisionSafe {
+            let table = resumed.coder.collision_table().unwrap();
+            assert!(table.used() > 0);
+            assert_eq!(Some(table), straight.coder.collision_table());
+        }
     }
 
     #[test]
@@ -268,6 +307,9 @@ mod tests {
         .unwrap();
         let mut bytes = Vec::new();
         save(&l, &mut bytes).unwrap();
+        let mut old = bytes.clone();
+        old[..8].copy_from_slice(MAGIC_V1);
+        assert!(matches!(load(&old[..]), Err(CheckpointError::OldFormat)));
         assert!(matches!(
             load(&b"NOTACKPT"[..]),
             Err(CheckpointError::Magic)

@@ -31,6 +31,9 @@ pub struct LearnerConfig {
     pub end_reward: f64,
     /// Weight table size per action is `2^table_bits` (hashed tiles); 1..=28.
     pub table_bits: u32,
+    /// How tiles map to table slots: `plain` hashing lets distinct tiles share a slot;
+    /// `collision-safe` is keepaway's checked collision table (tiles2.cc with `safe = 1`).
+    pub hashing: Hashing,
     /// Traces that decay below this are dropped (the keepaway code's minimum trace), which
     /// keeps the trace list, and so one update, O(active tiles).
     pub trace_threshold: f64,
@@ -49,9 +52,24 @@ impl Default for LearnerConfig {
             step_reward: -1.0,
             end_reward: 10.0,
             table_bits: 16,
+            hashing: Hashing::Plain,
             trace_threshold: 0.01,
         }
     }
+}
+
+/// How the tile coder maps a tile to its slot ([`crate::learning::tile_coding`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Hashing {
+    /// A slot from the tile's hash alone: two tiles may share a weight (cheapest; the
+    /// collision share at each table size is what `examples/tile_collisions.rs` prints).
+    #[default]
+    Plain,
+    /// keepaway's `collision_table` with `safe = 1` (tiles2.cc `hash`): each slot remembers
+    /// a check value of the tile that claimed it, and a different tile probes on (double
+    /// hashing) to a free slot, so distinct tiles never share a weight until the table is full.
+    CollisionSafe,
 }
 
 /// A learner parameter outside its domain; names the `[learner]` key.
@@ -163,6 +181,15 @@ mod tests {
         assert_eq!((d.distance_width, d.angle_width), (4.0, 10.0));
         assert_eq!((d.step_reward, d.end_reward), (-1.0, 10.0));
         d.validate().unwrap();
+    }
+
+    #[test]
+    fn hashing_is_plain_unless_asked() {
+        assert_eq!(LearnerConfig::default().hashing, Hashing::Plain);
+        let c: LearnerConfig = toml::from_str("hashing = \"collision-safe\"").unwrap();
+        assert_eq!(c.hashing, Hashing::CollisionSafe);
+        let e = toml::from_str::<LearnerConfig>("hashing = \"checked\"").unwrap_err();
+        assert!(e.to_string().contains("collision-safe"), "{e}");
     }
 
     #[test]

@@ -344,7 +344,8 @@ impl Learner {
             return Err(LearnerError::Actions { got: n_actions });
         }
         let widths: Vec<f64> = kinds.iter().map(|&k| config.width(k)).collect();
-        let coder = TileCoder::new(&widths, config.tilings, config.table_bits);
+        let coder =
+            TileCoder::with_hashing(&widths, config.tilings, config.table_bits, config.hashing);
         let weights = coder.slots() * n_actions;
         let active = coder.active();
         Ok(Learner {
@@ -670,6 +671,7 @@ pub(crate) fn trace_lives(config: &LearnerConfig) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::learning::learner_config::Hashing;
 
     /// A learner whose single variable has unit tiles, so the integers are tabular states
     /// (each state owns its 32 tiles); `bits` large enough that no two collide (checked).
@@ -679,7 +681,7 @@ mod tests {
             table_bits: 20,
             ..config
         };
-        let l = Learner::new(&config, &[VarKind::Distance], actions, seed).unwrap();
+        let mut l = Learner::new(&config, &[VarKind::Distance], actions, seed).unwrap();
         let mut seen = std::collections::BTreeSet::new();
         let mut tiles = [0u32; 32];
         for s in 0..states {
@@ -915,6 +917,70 @@ mod tests {
                 assert!((x - y).abs() < 1e-9, "step {i}: {x} vs {y}");
             }
         }
+    }
+
+    /// With collision-safe hashing no two tiles share a weight while the table has room, so
+    /// the table size only relabels slots: two sizes learn bit for bit alike (which is why the
+    /// default 2^16 checked table stands for keepaway's 2^20 one).
+    #[test]
+    fn a_collision_safe_learner_does_not_depend_on_the_table_size() {
+        let learner = |bits| {
+            let config = LearnerConfig {
+                epsilon: 0.2,
+                table_bits: bits,
+                hashing: Hashing::CollisionSafe,
+                ..LearnerConfig::default()
+            };
+            Learner::takeaway(&config, 2, 3).unwrap()
+        };
+        let (mut small, mut large) = (learner(13), learner(18));
+        let state = |i: usize| -> [f64; 11] {
+            std::array::from_fn(|k| ((i * 31 + k * 17) % 97) as f64 * 0.41)
+        };
+        for i in 0..400 {
+            let s = state(i);
+            let actions = if !small.in_episode() {
+                (
+                    small.start_episode(&s, None).unwrap(),
+                    large.start_episode(&s, None).unwrap(),
+                )
+            } else if i % 23 == 0 {
+                small.end_episode(10.0).unwrap();
+                large.end_episode(10.0).unwrap();
+                (0, 0)
+            } else {
+                (
+                    small.step(-1.0, &s, None).unwrap(),
+                    large.step(-1.0, &s, None).unwrap(),
+                )
+            };
+            assert_eq!(actions.0, actions.1, "decision {i}");
+        }
+        for i in 0..100 {
+            let (mut a, mut b) = ([0.0; 3], [0.0; 3]);
+            small.q_values(&state(i), &mut a).unwrap();
+            large.q_values(&state(i), &mut b).unwrap();
+            assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "state {i}");
+        }
+        let table = small.coder.collision_table().unwrap();
+        assert_eq!(table.overflows(), 0);
+        assert_eq!(table.used(), large.coder.collision_table().unwrap().used());
+        // Plain hashing at the small size does share weights, and so learns otherwise.
+        let config = LearnerConfig {
+            epsilon: 0.2,
+            table_bits: 13,
+            ..LearnerConfig::default()
+        };
+        let mut plain = Learner::takeaway(&config, 2, 3).unwrap();
+        let mut slots = vec![0u32; plain.coder.active()];
+        let mut seen = std::collections::BTreeSet::new();
+        let mut tiles = 0;
+        for i in 0..400 {
+            plain.coder.tiles(&state(i), &mut slots);
+            seen.extend(slots.iter().copied());
+            tiles += slots.len();
+        }
+        assert!(seen.len() < table.used() && tiles > table.used());
     }
 
     #[test]

@@ -747,6 +747,47 @@ mod tests {
         assert_eq!(world["perception"].as_str(), Some("exact"));
         assert_eq!(world["hold_distance"].as_float(), Some(5.0));
         assert!(p.series.iter().all(|s| !s.learning && s.hours == 2.0));
+        // The weight-table studies: every learner table they set is a valid `[learner]`.
+        for (name, text, series) in [
+            (
+                "tables.toml",
+                include_str!("../../assets/experiments/tables.toml"),
+                8,
+            ),
+            (
+                "tables-4t.toml",
+                include_str!("../../assets/experiments/tables-4t.toml"),
+                10,
+            ),
+            (
+                "hashing.toml",
+                include_str!("../../assets/experiments/hashing.toml"),
+                8,
+            ),
+            (
+                "safe-4t.toml",
+                include_str!("../../assets/experiments/safe-4t.toml"),
+                2,
+            ),
+        ] {
+            let p = parse(text, name, "t", Overrides::default()).unwrap();
+            assert_eq!(p.series.len(), series, "{name}");
+            for s in &p.series {
+                let learner = s.config["learner"].clone();
+                let c: aarl_agent::LearnerConfig = learner.try_into().unwrap();
+                c.validate().unwrap();
+            }
+        }
+        let p = parse(
+            include_str!("../../assets/experiments/safe-4t.toml"),
+            "safe-4t.toml",
+            "t",
+            Overrides::default(),
+        )
+        .unwrap();
+        assert!(p.series.iter().all(|s| {
+            s.config["learner"]["hashing"].as_str() == Some("collision-safe") && s.takers == 4
+        }));
     }
 
     #[test]
