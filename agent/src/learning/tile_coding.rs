@@ -136,7 +136,8 @@ impl TileCoder {
         if j as i64 <= r { m } else { m - 1 }
     }
 
-    /// The table slot of tile `k` of tiling `j` of variable `v`.
+    /// The table slot of tile `k` of tiling `j` of variable `v` under plain hashing (with a
+    /// collision table, the first slot its probe tries).
     pub fn slot(&self, v: usize, j: usize, k: i64) -> u32 {
         let h = self.base[v * self.tilings + j].wrapping_add((k as u64).wrapping_mul(FIB));
         (h >> (64 - self.bits)) as u32
