@@ -52,7 +52,7 @@ impl Default for LearnerConfig {
             step_reward: -1.0,
             end_reward: 10.0,
             table_bits: 16,
-            hashing: Hashing::Plain,
+            hashing: Hashing::CollisionSafe,
             trace_threshold: 0.01,
         }
     }
@@ -64,11 +64,13 @@ impl Default for LearnerConfig {
 pub enum Hashing {
     /// A slot from the tile's hash alone: two tiles may share a weight (cheapest; the
     /// collision share at each table size is what `examples/tile_collisions.rs` prints).
-    #[default]
     Plain,
     /// keepaway's `collision_table` with `safe = 1` (tiles2.cc `hash`): each slot remembers
     /// a check value of the tile that claimed it, and a different tile probes on (double
     /// hashing) to a free slot, so distinct tiles never share a weight until the table is full.
+    /// The default: at `2^16` it never fills in N-Takeaway (N <= 4), so it learns exactly as
+    /// keepaway's `2^20` checked table does.
+    #[default]
     CollisionSafe,
 }
 
@@ -184,10 +186,10 @@ mod tests {
     }
 
     #[test]
-    fn hashing_is_plain_unless_asked() {
-        assert_eq!(LearnerConfig::default().hashing, Hashing::Plain);
-        let c: LearnerConfig = toml::from_str("hashing = \"collision-safe\"").unwrap();
-        assert_eq!(c.hashing, Hashing::CollisionSafe);
+    fn hashing_is_collision_safe_unless_asked() {
+        assert_eq!(LearnerConfig::default().hashing, Hashing::CollisionSafe);
+        let c: LearnerConfig = toml::from_str("hashing = \"plain\"").unwrap();
+        assert_eq!(c.hashing, Hashing::Plain);
         let e = toml::from_str::<LearnerConfig>("hashing = \"checked\"").unwrap_err();
         assert!(e.to_string().contains("collision-safe"), "{e}");
     }

@@ -969,6 +969,7 @@ mod tests {
         let config = LearnerConfig {
             epsilon: 0.2,
             table_bits: 13,
+            hashing: Hashing::Plain,
             ..LearnerConfig::default()
         };
         let mut plain = Learner::takeaway(&config, 2, 3).unwrap();

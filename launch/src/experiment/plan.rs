@@ -788,6 +788,29 @@ mod tests {
         assert!(p.series.iter().all(|s| {
             s.config["learner"]["hashing"].as_str() == Some("collision-safe") && s.takers == 4
         }));
+        // The studies made with plain hashing pin it, so they reproduce under the default.
+        for (name, text) in [
+            (
+                "tables.toml",
+                include_str!("../../assets/experiments/tables.toml"),
+            ),
+            (
+                "tables-4t.toml",
+                include_str!("../../assets/experiments/tables-4t.toml"),
+            ),
+            (
+                "comms.toml",
+                include_str!("../../assets/experiments/comms.toml"),
+            ),
+        ] {
+            let p = parse(text, name, "t", Overrides::default()).unwrap();
+            assert!(
+                p.series
+                    .iter()
+                    .all(|s| s.config["learner"]["hashing"].as_str() == Some("plain")),
+                "{name}"
+            );
+        }
     }
 
     #[test]

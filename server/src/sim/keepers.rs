@@ -3,11 +3,11 @@
 
 use crate::sim::commands::Command;
 use crate::sim::config::InterceptModel;
-use crate::sim::geom::{V2, angle_at, v2};
+use crate::sim::geom::{V2, angle_at, in_cone, v2};
 use crate::sim::params::Params;
 use crate::sim::perception::Look;
 use crate::sim::physics::{Ball, Player};
-use crate::sim::prediction::{GRID, Predictions, WHEN_TO_TURN_DEG, sort_by_key};
+use crate::sim::prediction::{CONE_WIDTH, Predictions, WHEN_TO_TURN_DEG, sort_by_key};
 use crate::sim::skills;
 use aarl_protocol::MAX_KEEPERS;
 use serde::{Deserialize, Serialize};
@@ -42,6 +42,8 @@ pub struct KeeperView<'a> {
     pub keepers: &'a [Player],
     pub takers: &'a [Player],
     pub pred: &'a Predictions,
+    /// Side of the square region, m (the get-open grid covers it).
+    pub field: f64,
     pub hold_distance: f64,
     pub intercept: InterceptModel,
     pub cycle: u64,
@@ -138,20 +140,45 @@ fn with_ball(v: &KeeperView<'_>, k: usize, memory: &mut KeeperMemory) -> Command
     }
 }
 
-/// `keeperSupport` → `getOpenForPassFromInRectangle`: the least congested grid point that no
-/// taker blocks from where the fastest keeper will receive the ball.
+/// `keeperSupport` → `getOpenForPassFromInRectangle`: the least congested point of the 5 × 5
+/// grid inside the region shrunk by 15 % on each side (`leastCongestedPointForPassInRectangle`)
+/// that no taker blocks from where the fastest keeper will receive the ball. Congestion is the
+/// sum over the other players of 1/distance (all players' sum less my own term, 0 at distance 0).
 fn get_open(v: &KeeperView<'_>, k: usize) -> Command {
     let p = v.p;
     let me = &v.keepers[k];
+    let pass_from = v.pred.ball_at(v.pred.fastest_keeper_cycles());
+    let start = -0.5 * v.field + 0.15 * v.field;
+    let mesh = v.field * 0.7 / 4.0;
+    let inv = |pl: &Player, point: V2| {
+        let d2 = (pl.pos - point).norm_squared();
+        if d2 > 0.0 { d2.sqrt().recip() } else { 0.0 }
+    };
     let mut best: Option<(V2, f64)> = None;
-    for g in 0..GRID {
-        if !v.pred.grid_open[g] {
-            continue;
-        }
-        let point = v.pred.grid[g];
-        let congestion = v.pred.grid_congestion[g] - v.pred.grid_keeper_term[g][k];
-        if best.is_none_or(|(_, c)| congestion < c) {
-            best = Some((point, congestion));
+    for i in 0..5 {
+        for j in 0..5 {
+            let point = v2(start + i as f64 * mesh, start + j as f64 * mesh);
+            if v.takers
+                .iter()
+                .any(|t| in_cone(CONE_WIDTH, pass_from, point, t.pos))
+            {
+                continue;
+            }
+            let (mut congestion, mut mine) = (0.0, 0.0);
+            for (other, pl) in v.keepers.iter().enumerate() {
+                let term = inv(pl, point);
+                if other == k {
+                    mine = term;
+                }
+                congestion += term;
+            }
+            for pl in v.takers {
+                congestion += inv(pl, point);
+            }
+            let congestion = congestion - mine;
+            if best.is_none_or(|(_, c)| congestion < c) {
+                best = Some((point, congestion));
+            }
         }
     }
     let point = best.map_or(v2(0.0, 0.0), |(pt, _)| pt);
@@ -173,13 +200,14 @@ mod tests {
         takers: &'a [Player],
         pred: &'a mut Predictions,
     ) -> KeeperView<'a> {
-        pred.update(p, 40.0, ball, keepers, takers);
+        pred.update(p, ball, keepers, takers);
         KeeperView {
             p,
             ball,
             keepers,
             takers,
             pred,
+            field: 40.0,
             hold_distance: 5.0,
             intercept: InterceptModel::Bounded,
             cycle: 10,

@@ -1,9 +1,10 @@
 //! Predictions computed once per cycle from the start-of-cycle state and shared by every
 //! player's decision (spec §7.8): the noise-free ball trajectory, each player's interception
-//! cycles, the fastest keeper, distance orders, and the get-open grid scores.
+//! cycles, the fastest keeper and distance orders. (The get-open grid is scored by the keepers
+//! that get open, `keepers::get_open`, not in every player's predictions.)
 
 use crate::sim::commands::turn_effect;
-use crate::sim::geom::{V2, dir, in_cone, norm_angle, polar, v2};
+use crate::sim::geom::{V2, dir, norm_angle, polar};
 use crate::sim::params::Params;
 use crate::sim::physics::{Ball, Player};
 use aarl_protocol::{MAX_KEEPERS, MAX_TAKERS};
@@ -17,9 +18,6 @@ pub const UNREACHABLE: u32 = u32::MAX;
 pub const WHEN_TO_TURN_DEG: f64 = 7.0;
 /// Half width per metre of a pass cone (keepaway `getNrInSetInCone(…, 0.3, …)`).
 pub const CONE_WIDTH: f64 = 0.3;
-/// Points of the get-open grid (5 × 5).
-pub const GRID: usize = 25;
-
 /// Everything a decision may ask about the shared future; rebuilt every cycle, no allocation.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Predictions {
@@ -38,16 +36,6 @@ pub struct Predictions {
     pub keepers_by_ball: [usize; MAX_KEEPERS],
     /// Taker ids by distance to the ball (ties: lowest id).
     pub takers_by_ball: [usize; MAX_TAKERS],
-    /// The get-open grid of the region (keepaway `leastCongestedPointForPassInRectangle`).
-    pub grid: [V2; GRID],
-    /// Whether no taker lies in the pass cone from where the fastest keeper will get the
-    /// ball to the grid point.
-    pub grid_open: [bool; GRID],
-    /// Σ over all players of 1/distance to the grid point (a keeper subtracts its own term).
-    pub grid_congestion: [f64; GRID],
-    /// Each keeper's term 1/distance in `grid_congestion` (0 at distance 0). Both are only
-    /// filled for open points.
-    pub grid_keeper_term: [[f64; MAX_KEEPERS]; GRID],
 }
 
 impl Default for Predictions {
@@ -61,10 +49,6 @@ impl Default for Predictions {
             fastest_taker_cycles: UNREACHABLE,
             keepers_by_ball: [0; MAX_KEEPERS],
             takers_by_ball: [0; MAX_TAKERS],
-            grid: [V2::zeros(); GRID],
-            grid_open: [false; GRID],
-            grid_congestion: [0.0; GRID],
-            grid_keeper_term: [[0.0; MAX_KEEPERS]; GRID],
         }
     }
 }
@@ -227,15 +211,8 @@ impl Predictions {
     }
 
     /// Rebuilds all predictions for this cycle.
-    pub fn update(
-        &mut self,
-        p: &Params,
-        field: f64,
-        ball: &Ball,
-        keepers: &[Player],
-        takers: &[Player],
-    ) {
-        self.update_with(p, field, ball, keepers, takers, true);
+    pub fn update(&mut self, p: &Params, ball: &Ball, keepers: &[Player], takers: &[Player]) {
+        self.update_with(p, ball, keepers, takers, true);
     }
 
     /// [`Predictions::update`], leaving out the takers' interception cycles when nobody reads
@@ -243,7 +220,6 @@ impl Predictions {
     pub fn update_with(
         &mut self,
         p: &Params,
-        field: f64,
         ball: &Ball,
         keepers: &[Player],
         takers: &[Player],
@@ -286,45 +262,13 @@ impl Predictions {
             self.taker_cycles[t] = interception_cycles_with(p, &table, pl, &self.ball_pos, HORIZON);
             self.fastest_taker_cycles = self.fastest_taker_cycles.min(self.taker_cycles[t]);
         }
-
-        // Get-open grid: 5 × 5 points inside the region shrunk by 15 % on each side.
-        let pass_from = self.ball_at(self.keeper_cycles[fastest]);
-        let start = -0.5 * field + 0.15 * field;
-        let mesh = field * 0.7 / 4.0;
-        for i in 0..5 {
-            for j in 0..5 {
-                let g = i * 5 + j;
-                let point = v2(start + i as f64 * mesh, start + j as f64 * mesh);
-                self.grid[g] = point;
-                self.grid_open[g] = !takers
-                    .iter()
-                    .any(|t| in_cone(CONE_WIDTH, pass_from, point, t.pos));
-                if !self.grid_open[g] {
-                    // Blocked points are never chosen: their congestion is not needed.
-                    continue;
-                }
-                let inv = |pl: &Player| {
-                    let d2 = (pl.pos - point).norm_squared();
-                    if d2 > 0.0 { d2.sqrt().recip() } else { 0.0 }
-                };
-                let mut congestion = 0.0;
-                for (k, pl) in keepers.iter().enumerate() {
-                    let term = inv(pl);
-                    self.grid_keeper_term[g][k] = term;
-                    congestion += term;
-                }
-                for pl in takers {
-                    congestion += inv(pl);
-                }
-                self.grid_congestion[g] = congestion;
-            }
-        }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sim::geom::v2;
 
     #[test]
     fn a_stationary_ball_ahead_is_reached_by_dashing() {

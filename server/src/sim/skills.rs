@@ -127,8 +127,7 @@ pub fn move_to_pos(
 /// `WorldModel::predictStateAfterCommand` for a dash or a turn, without noise: how the
 /// framework's players imagine a command will move them.
 pub fn predict_after(p: &Params, cmd: Command, me: &mut Player) {
-    let (s, c) = me.body.sin_cos();
-    predict_after_facing(p, cmd, me, V2::new(c, s));
+    predict_after_facing(p, cmd, me, unit(me.body));
 }
 
 /// [`predict_after`] with the body's unit vector `u` already known.
@@ -177,14 +176,22 @@ fn turn_ratio(dist: f64) -> f64 {
 /// `dist_back` away with fewer than 4 cycles left, it turns its back to the target instead if
 /// that puts the target within 0.9 kickable distances of the body line.
 pub fn move_command(p: &Params, me: &Player, target: V2, cycles: u32, dist_back: f64) -> Command {
-    move_command_facing(p, me, target, cycles, dist_back).0
+    move_command_facing(p, me, unit(me.body), target, cycles, dist_back).0
 }
 
-/// [`move_command`], also returning the unit vector of `me`'s body (so the interception search
-/// computes it once per simulated cycle).
+/// The unit vector of a body direction.
+fn unit(body: f64) -> V2 {
+    let (s, c) = body.sin_cos();
+    V2::new(c, s)
+}
+
+/// [`move_command`] for a caller that knows `u0`, the unit vector of `me`'s body, and wants
+/// the unit vector of the body after the command (the interception search simulates the
+/// controller cycle by cycle, and a dash leaves the body as it was: no sine or cosine then).
 fn move_command_facing(
     p: &Params,
     me: &Player,
+    u0: V2,
     target: V2,
     cycles: u32,
     dist_back: f64,
@@ -200,49 +207,50 @@ fn move_command_facing(
     let rel = target - from;
     // Off the body line, and behind (|angle| > 90°), from the body's unit vector.
     let off_line = |u: V2| (u.x * rel.y - u.y * rel.x).abs();
-    let ang_to = |body: f64| norm_angle(dir(rel) - body);
-    let unit = |body: f64| {
-        let (s, c) = f64::sin_cos(body);
-        V2::new(c, s)
-    };
     let ratio = turn_ratio((me.pos - target).norm());
     let far = rel.norm() > dist_back;
     let (mut sim, mut turns, mut first) = (*me, 0, None);
-    let u0 = unit(me.body);
     let mut u = u0;
+    // The direction of `rel`, computed only if a turn is needed.
+    let mut rel_dir = None;
     while (off_line(u) > ratio * ka || (far && rel.dot(&u) < 0.0)) && turns < 5 {
+        let to = *rel_dir.get_or_insert_with(|| dir(rel));
         let turn = Command::Turn {
-            moment: angle_for_turn(p, ang_to(sim.body).to_degrees(), sim.vel.norm()),
+            moment: angle_for_turn(p, norm_angle(to - sim.body).to_degrees(), sim.vel.norm()),
         };
-        first.get_or_insert(turn);
-        predict_after(p, turn, &mut sim);
+        // A turn does not use the body's unit vector.
+        predict_after_facing(p, turn, &mut sim, u);
         u = unit(sim.body);
+        // After the first turn `u` is the body's unit vector after the command returned.
+        first.get_or_insert((turn, u));
         turns += 1;
     }
     if turns > 1 && cycles < 4 && !far {
+        let to = *rel_dir.get_or_insert_with(|| dir(rel));
         let back = Command::Turn {
             moment: angle_for_turn(
                 p,
-                norm_angle(ang_to(me.body) + PI).to_degrees(),
+                norm_angle(norm_angle(to - me.body) + PI).to_degrees(),
                 me.vel.norm(),
             ),
         };
         let mut turned = *me;
-        predict_after(p, back, &mut turned);
-        if off_line(unit(turned.body)) < 0.9 * ka {
-            return (back, u0);
+        predict_after_facing(p, back, &mut turned, u0);
+        let u_back = unit(turned.body);
+        if off_line(u_back) < 0.9 * ka {
+            return (back, u_back);
         }
     }
-    let cmd = first.unwrap_or_else(|| {
+    first.unwrap_or_else(|| {
         // getPowerForDash with the body axis u0.
         let along = (target - me.pos).dot(&u0);
         let acc = first_of_series(along, p.player_decay, cycles.max(1)).min(p.player_speed_max)
             - me.vel.dot(&u0);
-        Command::Dash {
+        let dash = Command::Dash {
             power: (acc / (p.dash_power_rate * p.effort)).clamp(p.min_power, p.max_power),
-        }
-    });
-    (cmd, u0)
+        };
+        (dash, u0)
+    })
 }
 
 /// The interception skill a player runs, as the world's [`InterceptModel`] says.
@@ -315,6 +323,7 @@ pub fn intercept(
     // Points beyond it cannot pass the controller test, so it is not simulated for them
     // (this only saves time; the chosen point is the same).
     let (dash, speed0) = (p.max_power * p.dash_power_rate * p.effort, me.vel.norm());
+    let u_me = unit(me.body);
     let (mut run_v, mut run_x, mut geo, mut decay_i) = (0.0f64, 0.0f64, 0.0f64, 1.0f64);
     for i in 0..=HORIZON as u32 {
         if i > 0 {
@@ -347,10 +356,11 @@ pub fn intercept(
         if (pos_pred - ball).norm() / p.player_speed_max > f64::from(i) + ka {
             continue;
         }
-        let mut sim = *me;
+        let (mut sim, mut u) = (*me, u_me);
         for j in 0..i {
-            let (cmd, u) = move_command_facing(p, &sim, ball, i - j, 2.5);
+            let (cmd, next) = move_command_facing(p, &sim, u, ball, i - j, 2.5);
             predict_after_facing(p, cmd, &mut sim, u);
+            u = next;
         }
         let d = (sim.pos - ball).norm();
         if d >= ka {
@@ -817,7 +827,7 @@ mod tests {
 
     fn prediction_for(p: &Params, ball: Ball) -> Predictions {
         let mut pred = Predictions::default();
-        pred.update(p, 40.0, &ball, &[Player::default()], &[]);
+        pred.update(p, &ball, &[Player::default()], &[]);
         pred
     }
 
@@ -891,7 +901,7 @@ mod tests {
         let mut met = false;
         for _ in 0..3 {
             let mut pred = Predictions::default();
-            pred.update(&p, 40.0, &ball, &[me], &[]);
+            pred.update(&p, &ball, &[me], &[]);
             let Some(cmd) = intercept_close(&p, &me, &pred, 0.0, &[]) else {
                 panic!("a ball {:?} away is close", ball.pos - me.pos);
             };
@@ -908,7 +918,7 @@ mod tests {
             ..Ball::default()
         };
         let mut pred = Predictions::default();
-        pred.update(&p, 40.0, &far, &[me], &[]);
+        pred.update(&p, &far, &[me], &[]);
         assert_eq!(intercept_close(&p, &me, &pred, 0.0, &[]), None);
     }
 

@@ -173,7 +173,7 @@ mod tests {
             Player::at(-15.0, -15.0),
         ];
         let mut pred = Predictions::default();
-        pred.update(&p, 40.0, &ball, &keepers, &takers);
+        pred.update(&p, &ball, &keepers, &takers);
         let v = TakerView {
             p: &p,
             ball: &ball,

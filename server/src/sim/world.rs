@@ -336,9 +336,7 @@ impl World {
             cycle: *cycle,
         };
         if config.perception == Perception::Exact {
-            deciders
-                .pred
-                .update_with(p, config.field, ball, keepers, takers, bounded);
+            deciders.pred.update_with(p, ball, keepers, takers, bounded);
             for (i, slot) in commands[..hand_coded].iter_mut().enumerate() {
                 *slot = deciders.hand_coded(i, (ball, keepers, takers), true).0;
             }
@@ -365,9 +363,7 @@ impl World {
         }
         *wiped = false;
         if learning {
-            deciders
-                .pred
-                .update_with(p, config.field, ball, keepers, takers, bounded);
+            deciders.pred.update_with(p, ball, keepers, takers, bounded);
             deciders.learning(macros, (ball, keepers, takers), &mut commands[nk..nk + n]);
         }
         let mut reports = [None; MAX_BODIES];
@@ -382,9 +378,7 @@ impl World {
                 )
             } else {
                 let (ks, ts) = (&ks[..nk], &ts[..n]);
-                deciders
-                    .pred
-                    .update_with(p, config.field, &b, ks, ts, bounded);
+                deciders.pred.update_with(p, &b, ks, ts, bounded);
                 let sure = m.all_players_confident(n, *cycle);
                 deciders.hand_coded(i, (&b, ks, ts), sure)
             };
@@ -582,6 +576,7 @@ impl Deciders<'_> {
                 keepers,
                 takers,
                 pred: self.pred,
+                field: self.config.field,
                 hold_distance: self.config.hold_distance,
                 intercept: self.config.intercept,
                 cycle: self.cycle,
