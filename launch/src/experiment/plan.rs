@@ -769,6 +769,11 @@ mod tests {
                 include_str!("../../assets/experiments/safe-4t.toml"),
                 2,
             ),
+            (
+                "comms-safe.toml",
+                include_str!("../../assets/experiments/comms-safe.toml"),
+                3,
+            ),
         ] {
             let p = parse(text, name, "t", Overrides::default()).unwrap();
             assert_eq!(p.series.len(), series, "{name}");
