@@ -4,7 +4,7 @@
 
 use aarl_server::Profile;
 use aarl_server::run::standalone::{self, StandaloneOptions};
-use aarl_server::sim::config::{InterceptModel, Perception};
+use aarl_server::sim::config::{FollowThrough, InterceptModel, Perception};
 use clap::Parser;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -50,6 +50,15 @@ struct Cli {
     /// hear messages, the default) or exact (the state, as in earlier runs).
     #[arg(long, default_value = "framework", value_parser = parse_perception)]
     perception: Perception,
+    /// How a keeper carries a multi-kick pass on: keeper (to the keeper of its first kick, the
+    /// default) or rank (keepaway's keeperWithBall: unsure holders hold, the pass re-resolved
+    /// by rank every cycle).
+    #[arg(long, default_value = "keeper", value_parser = parse_follow_through)]
+    follow_through: FollowThrough,
+    /// The framework's collision check on sense_body in the hand-coded players' world models
+    /// (updateAgentAndBallAfterSense).
+    #[arg(long)]
+    sense_collision: bool,
     /// Also write a cycle-by-cycle trace (the format of the reference rcssserver trace) here.
     #[arg(long)]
     trace: Option<PathBuf>,
@@ -123,6 +132,14 @@ fn parse_intercept(s: &str) -> Result<InterceptModel, String> {
     }
 }
 
+fn parse_follow_through(s: &str) -> Result<FollowThrough, String> {
+    match s {
+        "keeper" => Ok(FollowThrough::Keeper),
+        "rank" => Ok(FollowThrough::Rank),
+        _ => Err(format!("unknown follow-through `{s}` (keeper or rank)")),
+    }
+}
+
 fn parse_perception(s: &str) -> Result<Perception, String> {
     match s {
         "exact" => Ok(Perception::Exact),
@@ -189,6 +206,8 @@ fn main() -> ExitCode {
         hold_distance: cli.hold_distance,
         intercept: cli.intercept,
         perception: cli.perception,
+        follow_through: cli.follow_through,
+        sense_collision: cli.sense_collision,
         trace: cli.trace,
         record: cli.record,
         episode_timeout: cli.timeout,

@@ -108,6 +108,8 @@ fn standalone_csv(seed: u64, dir: &std::path::Path) -> Vec<u8> {
         hold_distance: 10.0,
         intercept: aarl_server::sim::config::InterceptModel::Framework,
         perception: aarl_server::sim::config::Perception::Framework,
+        follow_through: aarl_server::sim::config::FollowThrough::Keeper,
+        sense_collision: false,
         trace: Some(dir.join("trace.csv")),
         episode_timeout: None,
         record: None,

@@ -3,7 +3,9 @@
 
 use crate::run::episodes::{Summary, write_json_atomic};
 use crate::run::serve::{ServeError, ServeSetup, serve_session};
-use crate::sim::config::{InterceptModel, ObservationMode, Perception, TakerControl, WorldConfig};
+use crate::sim::config::{
+    FollowThrough, InterceptModel, ObservationMode, Perception, TakerControl, WorldConfig,
+};
 use crate::sim::params::Profile;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -22,6 +24,8 @@ pub struct StandaloneOptions {
     pub hold_distance: f64,
     pub intercept: InterceptModel,
     pub perception: Perception,
+    pub follow_through: FollowThrough,
+    pub sense_collision: bool,
     pub episode_timeout: Option<u64>,
     /// Write a cycle-by-cycle trace here (the reference trace's format).
     pub trace: Option<PathBuf>,
@@ -40,6 +44,8 @@ impl StandaloneOptions {
             hold_distance: self.hold_distance,
             intercept: self.intercept,
             perception: self.perception,
+            follow_through: self.follow_through,
+            sense_collision: self.sense_collision,
             episode_timeout: self.episode_timeout,
             taker_control: TakerControl::Keepaway,
             observation: ObservationMode::Exact,

@@ -54,6 +54,15 @@ pub struct WorldConfig {
     pub intercept: InterceptModel,
     /// What the hand-coded players decide on (see [`Perception`]).
     pub perception: Perception,
+    /// How a keeper with the ball carries a pass on (see [`FollowThrough`]).
+    pub follow_through: FollowThrough,
+    /// The framework's collision check on each `sense_body` in the hand-coded players' world
+    /// models (tjpalmer/keepaway `WorldModelUpdate.cc` `updateAgentAndBallAfterSense`,
+    /// `updateBallForCollision`): a player whose sensed velocity turned round and fell below a
+    /// quarter of the expected one, with the believed ball near, puts that ball 0.2 m from
+    /// itself at −0.1 times its velocity. Off by default, as every committed result was made
+    /// without it (docs/fidelity.md).
+    pub sense_collision: bool,
     /// Optional episode time limit in cycles (off in the server).
     pub episode_timeout: Option<u64>,
     pub taker_control: TakerControl,
@@ -89,6 +98,22 @@ pub enum Perception {
     Framework,
 }
 
+/// How a keeper with the ball decides in the cycles of a multi-kick pass.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FollowThrough {
+    /// The pass goes on to the keeper chosen at its first kick, and a holder unsure of the
+    /// players holds only when no pass is under way (earlier runs; the default, as every
+    /// committed result was made with it).
+    #[default]
+    Keeper,
+    /// keepaway's `KeepawayPlayer::keeperWithBall` and `interpretKeeperAction`
+    /// (tjpalmer/keepaway `player/KeepawayPlayer.cc`): the state variables first, so an unsure
+    /// holder holds even mid-pass ("clueless"), then the pass carried on by its action number,
+    /// the rank among my teammates by distance, re-resolved every cycle (`sortClosestTo`).
+    Rank,
+}
+
 /// The keeper hold threshold of keepaway_orla (the default; keepaway 0.6 holds at 5 m).
 pub const HOLD_DISTANCE_ORLA: f64 = 10.0;
 
@@ -102,6 +127,8 @@ impl Default for WorldConfig {
             hold_distance: HOLD_DISTANCE_ORLA,
             intercept: InterceptModel::default(),
             perception: Perception::default(),
+            follow_through: FollowThrough::default(),
+            sense_collision: false,
             episode_timeout: None,
             taker_control: TakerControl::Learning,
             observation: ObservationMode::Exact,
@@ -156,4 +183,24 @@ pub enum ActionError {
     Code(#[from] aarl_protocol::ActionCodeError),
     #[error("MarkKeeper names keeper {keeper}; {takers}-Takeaway has keepers 0..={takers}")]
     Keeper { keeper: u32, takers: usize },
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The `[world]` keys of the two framework options, and their defaults (every committed
+    /// result was made without them).
+    #[test]
+    fn follow_through_and_sense_collision_parse_and_default_off() {
+        let c: WorldConfig = toml::from_str("").unwrap();
+        assert_eq!(c.follow_through, FollowThrough::Keeper);
+        assert!(!c.sense_collision);
+        let c: WorldConfig =
+            toml::from_str("follow_through = \"rank\"\nsense_collision = true").unwrap();
+        assert_eq!(c.follow_through, FollowThrough::Rank);
+        assert!(c.sense_collision);
+        let err = toml::from_str::<WorldConfig>("follow_through = \"id\"").unwrap_err();
+        assert!(err.to_string().contains("follow_through"), "{err}");
+    }
 }

@@ -2,7 +2,7 @@
 //! policy of Stone, Sutton & Kuhlmann 2005; spec §2.3, §7.8), run every cycle for each keeper.
 
 use crate::sim::commands::Command;
-use crate::sim::config::InterceptModel;
+use crate::sim::config::{FollowThrough, InterceptModel};
 use crate::sim::geom::{V2, angle_at, in_cone, v2};
 use crate::sim::params::Params;
 use crate::sim::perception::Look;
@@ -28,7 +28,8 @@ pub const KEEPER_FACE: V2 = V2::new(52.5, 0.0);
 /// carried through (`WM->getLastAction()` of the framework).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct KeeperMemory {
-    /// Keeper id the last pass went to and the cycle of that kick.
+    /// Keeper id the last pass went to (its rank among the holder's teammates by distance
+    /// with [`FollowThrough::Rank`]) and the cycle of that kick.
     pub pass: Option<(usize, u64)>,
     /// The interception point it chose last (see [`skills::intercept`]).
     pub intercept: skills::InterceptMemory,
@@ -46,6 +47,7 @@ pub struct KeeperView<'a> {
     pub field: f64,
     pub hold_distance: f64,
     pub intercept: InterceptModel,
+    pub follow_through: FollowThrough,
     pub cycle: u64,
     /// Whether the deciding keeper's world model knows every player well enough for the
     /// keeper state variables; if not, a keeper with the ball holds (`keeperWithBall`'s
@@ -116,21 +118,26 @@ pub fn decide(v: &KeeperView<'_>, k: usize, memory: &mut KeeperMemory) -> (Comma
 fn with_ball(v: &KeeperView<'_>, k: usize, memory: &mut KeeperMemory) -> Command {
     let p = v.p;
     let me = &v.keepers[k];
+    let rank = v.follow_through == FollowThrough::Rank;
+    let by_me = || {
+        let mut by_me = [0usize; MAX_KEEPERS];
+        let nk = v.keepers.len();
+        sort_by_key(&mut by_me[..nk], |j| {
+            (v.keepers[j].pos - me.pos).norm_squared()
+        });
+        by_me
+    };
+    // `memory.pass` holds the keeper (Keeper) or the rank (Rank) the pass goes to.
     let target = match memory.pass {
+        _ if rank && !v.sure => None,
         Some((to, at)) if at + 1 == v.cycle => Some(to),
         _ if !v.sure => None,
-        _ => hand_coded_choice(v).map(|i| {
-            let mut by_me = [0usize; MAX_KEEPERS];
-            let nk = v.keepers.len();
-            sort_by_key(&mut by_me[..nk], |j| {
-                (v.keepers[j].pos - me.pos).norm_squared()
-            });
-            by_me[i]
-        }),
+        _ => hand_coded_choice(v).map(|i| if rank { i } else { by_me()[i] }),
     };
     match target {
         Some(to) => {
             memory.pass = Some((to, v.cycle));
+            let to = if rank { by_me()[to] } else { to };
             skills::kick_to(p, me, v.ball, v.takers, v.keepers[to].pos, PASS_END_SPEED)
         }
         None => {
@@ -210,6 +217,7 @@ mod tests {
             field: 40.0,
             hold_distance: 5.0,
             intercept: InterceptModel::Bounded,
+            follow_through: FollowThrough::Keeper,
             cycle: 10,
             sure: true,
         }
@@ -246,5 +254,58 @@ mod tests {
         let mut memory = KeeperMemory::default();
         assert!(matches!(decide(&v, 0, &mut memory).0, Command::Kick { .. }));
         assert_eq!(memory.pass, Some((2, 10)));
+    }
+
+    /// keepaway's `keeperWithBall`: a pass in progress goes on by its rank among the holder's
+    /// teammates by distance, re-resolved every cycle, and an unsure holder holds even
+    /// mid-pass; the default carries the pass on to the keeper of its first kick.
+    #[test]
+    fn rank_follow_through_re_resolves_the_pass_and_an_unsure_holder_holds() {
+        let p = Params::v15().noiseless();
+        let ball = Ball {
+            pos: v2(0.8, 0.0),
+            ..Ball::default()
+        };
+        let near = [at(2.0, -2.0), at(8.0, 0.0)];
+        // Cycle 11 of a pass to rank 2 (keeper 2) begun at cycle 10; keeper 1 has moved away,
+        // so rank 2 is now keeper 1.
+        let keepers = [at(0.0, 0.0), at(0.0, 25.0), at(0.0, 10.0)];
+        let mut pred = Predictions::default();
+        let base = view(&p, &ball, &keepers, &near, &mut pred);
+        let pass_to = |k: usize| {
+            skills::kick_to(
+                &p,
+                &keepers[0],
+                &ball,
+                &near,
+                keepers[k].pos,
+                PASS_END_SPEED,
+            )
+        };
+        let hold = skills::hold_ball(&p, &keepers[0], &ball, &near, 0.7, KEEPER_FACE);
+        assert_ne!(pass_to(1), pass_to(2));
+        for (follow_through, sure, command, remembered) in [
+            (FollowThrough::Keeper, true, pass_to(2), Some((2, 11))),
+            (FollowThrough::Rank, true, pass_to(1), Some((2, 11))),
+            (FollowThrough::Keeper, false, pass_to(2), Some((2, 11))),
+            (FollowThrough::Rank, false, hold, None),
+        ] {
+            let v = KeeperView {
+                follow_through,
+                sure,
+                cycle: 11,
+                ..base
+            };
+            let mut memory = KeeperMemory {
+                pass: Some((2, 10)),
+                ..KeeperMemory::default()
+            };
+            assert_eq!(
+                decide(&v, 0, &mut memory).0,
+                command,
+                "{follow_through:?} {sure}"
+            );
+            assert_eq!(memory.pass, remembered, "{follow_through:?} {sure}");
+        }
     }
 }

@@ -36,6 +36,11 @@
 //!   lands: the framework decodes the message with the listener's number
 //!   (`decodeStr(..., getPlayerNumber())` in `processPlayerMessage`), so `OurPos` names the
 //!   listener and `processPerfectHearInfo` drops it (docs/fidelity/say-messages-2t.md).
+//! - **Collisions, optionally** (`[world] sense_collision`; `updateAgentAndBallAfterSense`,
+//!   `updateBallForCollision`): each `sense_body` compares my sensed velocity with the one my
+//!   command should have given me ([`WorldModel::commanded`]); a stop or a reversal with the
+//!   believed ball near is a collision, and with the ball nearer than any player the model puts
+//!   it 0.2 m from me at −0.1 times its velocity, as rcssserver's collision did to the real one.
 //! - **Confidence** `1 − age/100` (`Object::getConfidence`); the decisions use the thresholds
 //!   0.88 for players and 0.90 for the ball (`PlayerSettings`). At each reset the referee's
 //!   `training` message wipes the model (`WorldModel::resetEpisode`): nothing is known until
@@ -44,8 +49,7 @@
 //! Not modelled: the observer's own position error (it triangulates from flags at 0.01 steps),
 //! body directions of others beyond what the `see` gives, the framework's guesses of how unseen
 //! opponents move and its stopping of a ball that rolls to an opponent
-//! (`updateDynamicObjectForNextCycle`), the collision check on `sense_body`
-//! (`updateAgentAndBallAfterSense`; branch `fidelity/sense-collision`, docs/fidelity.md), the
+//! (`updateDynamicObjectForNextCycle`; measured neutral, docs/fidelity.md), the
 //! closest opponent in a say message (`OppPos`, sent only for a taker within 3 m) and the
 //! opponents' say messages.
 
@@ -173,6 +177,10 @@ pub struct WorldModel {
     /// My neck relative to my body (radians), as my last neck command left it.
     #[serde(default)]
     pub neck: f64,
+    /// Where my last command should have taken me (position, velocity), for the collision
+    /// check on the next `sense_body` (`updateAgentAndBallAfterSense`).
+    #[serde(default)]
+    pub expected: Option<(V2, V2)>,
 }
 
 impl WorldModel {
@@ -183,6 +191,7 @@ impl WorldModel {
             takers: [Belief::default(); MAX_TAKERS],
             phase: phase % 4,
             neck: 0.0,
+            expected: None,
         }
     }
 
@@ -231,19 +240,24 @@ impl WorldModel {
     }
 
     /// This cycle's update for `me` from the true state `(ball, keepers, takers)` after the world
-    /// stepped (`updateAfterSenseMessage`, then the `see`). Not ported: its collision check on
-    /// `sense_body` (`updateAgentAndBallAfterSense`; docs/fidelity.md, "What remains").
+    /// stepped (`updateAfterSenseMessage`, then the `see`); with `collisions`, the collision
+    /// check on `sense_body` of `updateAgentAndBallAfterSense` ([`WorldModel::commanded`]).
     pub fn update(
         &mut self,
         p: &Params,
         me: Me,
         (ball, keepers, takers): (&Ball, &[Player], &[Player]),
-        cycle: u64,
+        (cycle, collisions): (u64, bool),
         rng: &mut Pcg64Mcg,
     ) {
         let c = cycle as i64;
         let self_pl = me.body_in(keepers, takers);
         self.predict(p);
+        if let Some(expected) = self.expected.take()
+            && collisions
+        {
+            self.sense_collision(p, me, expected, &self_pl, cycle);
+        }
         let own = Belief {
             pos: self_pl.pos,
             vel: self_pl.vel,
@@ -259,6 +273,67 @@ impl WorldModel {
         if self.sees(cycle) {
             self.see(p, me, (ball, keepers, takers), cycle, rng);
         }
+    }
+
+    /// `updateAgentAndBallAfterSense`'s collision check: my sensed velocity (`sense_body`,
+    /// speed to 0.01 m/cycle, direction to 1°) against the one my command should have given
+    /// me; a stop, or a velocity turned round and cut below a quarter with the believed ball
+    /// near, is a collision, and if the ball is nearer than any player it was with the ball
+    /// (`updateBallForCollision`: the ball 0.2 m from me, at −0.1 times its velocity).
+    fn sense_collision(
+        &mut self,
+        p: &Params,
+        me: Me,
+        (pos, vel): (V2, V2),
+        now: &Player,
+        cycle: u64,
+    ) {
+        const EPSILON: f64 = 0.0001;
+        let speed = (now.vel.norm() / 0.01).round() * 0.01;
+        let sensed = polar(speed, dir(now.vel).to_degrees().round().to_radians());
+        let d_ball = (self.ball.pos - pos).norm();
+        let turned = |v: f64, s: f64| v.signum() != s.signum() || v.abs() < 0.08;
+        let collided = (speed < EPSILON && vel.norm() > 0.01 && d_ball < 0.8)
+            || (d_ball < p.player_size + p.ball_size && speed < EPSILON)
+            || (d_ball < p.kickable_area() + 0.5
+                && speed > EPSILON
+                && turned(vel.x, sensed.x)
+                && turned(vel.y, sensed.y)
+                && speed < 0.25 * vel.norm());
+        if !collided {
+            return;
+        }
+        let mine = slot_of(me);
+        let d_player = self
+            .keepers
+            .iter()
+            .enumerate()
+            .map(|(k, b)| (slot(Side::Keepers, k), b))
+            .chain(
+                self.takers
+                    .iter()
+                    .enumerate()
+                    .map(|(t, b)| (slot(Side::Takers, t), b)),
+            )
+            .filter(|&(s, b)| s != mine && b.confidence(cycle) >= PLAYER_CONF)
+            .map(|(_, b)| (b.pos - pos).norm())
+            .fold(f64::INFINITY, f64::min);
+        if d_ball < d_player {
+            self.ball.pos = pos + polar(0.2, dir(self.ball.pos - pos));
+            self.ball.vel *= -0.1;
+        }
+    }
+
+    /// What my command of this cycle should do to me, for the next cycle's collision check
+    /// (`predictStateAfterCommand` for a dash or turn; a kick leaves my state as it was).
+    pub fn commanded(&mut self, p: &Params, me: &Player, cmd: Command) {
+        self.expected = Some(match cmd {
+            Command::Kick { .. } => (me.pos, me.vel),
+            _ => {
+                let next = skills::after(p, me, cmd);
+                (next.pos, next.vel)
+            }
+        });
     }
 
     /// One `see` message of the true state `(ball, keepers, takers)` at `cycle`: before this
@@ -883,7 +958,7 @@ mod tests {
         };
         let mut m = WorldModel::new(3);
         let truth = (&ball, &keepers[..], &takers[..]);
-        m.update(&p, Me::Keeper(0), truth, 0, &mut rng);
+        m.update(&p, Me::Keeper(0), truth, (0, false), &mut rng);
         assert_eq!(m.keepers[0].pos, keepers[0].pos, "myself, exactly");
         assert!((m.ball.pos - ball.pos).norm() < 0.2 && m.ball.vel.x > 0.9);
         assert!((m.keepers[2].pos - keepers[2].pos).norm() < 0.6 && m.keepers[2].known);
@@ -898,7 +973,7 @@ mod tests {
         assert!(m.all_players_confident(2, 0));
         // Between sights the ball moves on by its believed velocity.
         let truth = (&ball, &keepers[..], &takers[..]);
-        m.update(&p, Me::Keeper(0), truth, 2, &mut rng);
+        m.update(&p, Me::Keeper(0), truth, (2, false), &mut rng);
         assert!((m.ball.pos.x - (3.0 + 1.0)).abs() < 0.2);
         m.wipe();
         assert_eq!(m.ball.confidence(3), 0.0);
@@ -913,6 +988,58 @@ mod tests {
         assert_eq!(m.keepers[2].confidence(3), 0.0);
         assert_eq!(m.ball.pos, ball.pos + ball.vel, "the ball, one cycle on");
         assert!((m.ball.confidence(3) - 0.98).abs() < 1e-12);
+    }
+
+    /// `updateAgentAndBallAfterSense`: a keeper that dashed at an incoming ball and senses its
+    /// velocity turned round (rcssserver's collision) puts the believed ball 0.2 m from where
+    /// it expected to be, at −0.1 times its velocity; without a collision, or with the check
+    /// off, the believed ball rolls on.
+    #[test]
+    fn a_sensed_collision_bounces_the_believed_ball() {
+        let p = Params::v15().noiseless();
+        let before = Player {
+            vel: v2(0.3, 0.0),
+            ..Player::default()
+        };
+        let ball = Ball::default();
+        let run = |vel_now: V2, collisions: bool| {
+            let mut m = WorldModel::new(1);
+            m.ball = Belief {
+                pos: v2(1.5, 0.0),
+                vel: v2(-1.0, 0.0),
+                seen: 0,
+                vel_seen: 0,
+                ..Belief::default()
+            };
+            m.commanded(&p, &before, Command::Dash { power: 100.0 });
+            let now = [Player {
+                pos: v2(0.2, 0.0),
+                vel: vel_now,
+                ..Player::default()
+            }];
+            let mut rng = Pcg64Mcg::seed_from_u64(1);
+            // Phase 1 has no sight at cycle 1: the belief is all there is.
+            assert!(!m.sees(1));
+            m.update(
+                &p,
+                Me::Keeper(0),
+                (&ball, &now, &[]),
+                (1, collisions),
+                &mut rng,
+            );
+            assert_eq!(m.expected, None);
+            (m.ball.pos, m.ball.vel)
+        };
+        let rolled = (v2(0.5, 0.0), v2(-0.94, 0.0));
+        let close =
+            |(a, b): (V2, V2), (c, d): (V2, V2)| (a - c).norm() < 1e-9 && (b - d).norm() < 1e-9;
+        // Expected after the dash: at 0.9 m, moving at 0.36 m/cycle; sensed: −0.03.
+        assert!(close(
+            run(v2(-0.03, 0.0), true),
+            (v2(0.7, 0.0), v2(0.094, 0.0))
+        ));
+        assert!(close(run(v2(0.36, 0.0), true), rolled));
+        assert!(close(run(v2(-0.03, 0.0), false), rolled));
     }
 
     /// `WMBallInfo::process`: a player that saw the ball lately, or has it within 3 m, does

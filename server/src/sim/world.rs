@@ -359,7 +359,14 @@ impl World {
                 m.wipe();
             }
             let truth = (&*ball, keepers, takers);
-            m.update(p, who(i), truth, *cycle, &mut streams.perception);
+            let collisions = config.sense_collision;
+            m.update(
+                p,
+                who(i),
+                truth,
+                (*cycle, collisions),
+                &mut streams.perception,
+            );
         }
         *wiped = false;
         if learning {
@@ -387,6 +394,7 @@ impl World {
                 m.kicked(p, &me_pl, &b, power, dir);
             }
             m.turn_neck(p, &me_pl, cmd, look);
+            m.commanded(p, &me_pl, cmd);
             commands[i] = cmd;
         }
         // One teammate's say message each, heard after every decision of this cycle.
@@ -579,6 +587,7 @@ impl Deciders<'_> {
                 field: self.config.field,
                 hold_distance: self.config.hold_distance,
                 intercept: self.config.intercept,
+                follow_through: self.config.follow_through,
                 cycle: self.cycle,
                 sure,
             };
