@@ -240,22 +240,21 @@ impl WorldModel {
     }
 
     /// This cycle's update for `me` from the true state `(ball, keepers, takers)` after the world
-    /// stepped (`updateAfterSenseMessage`, then the `see`); with `collisions`, the collision
-    /// check on `sense_body` of `updateAgentAndBallAfterSense` ([`WorldModel::commanded`]).
+    /// stepped (`updateAfterSenseMessage`, then the `see`); after a [`WorldModel::commanded`]
+    /// (`[world] sense_collision`), the collision check on `sense_body` of
+    /// `updateAgentAndBallAfterSense`.
     pub fn update(
         &mut self,
         p: &Params,
         me: Me,
         (ball, keepers, takers): (&Ball, &[Player], &[Player]),
-        (cycle, collisions): (u64, bool),
+        cycle: u64,
         rng: &mut Pcg64Mcg,
     ) {
         let c = cycle as i64;
         let self_pl = me.body_in(keepers, takers);
         self.predict(p);
-        if let Some(expected) = self.expected.take()
-            && collisions
-        {
+        if let Some(expected) = self.expected.take() {
             self.sense_collision(p, me, expected, &self_pl, cycle);
         }
         let own = Belief {
@@ -326,6 +325,7 @@ impl WorldModel {
 
     /// What my command of this cycle should do to me, for the next cycle's collision check
     /// (`predictStateAfterCommand` for a dash or turn; a kick leaves my state as it was).
+    /// Called only with `[world] sense_collision`, so the check costs nothing otherwise.
     pub fn commanded(&mut self, p: &Params, me: &Player, cmd: Command) {
         self.expected = Some(match cmd {
             Command::Kick { .. } => (me.pos, me.vel),
@@ -958,7 +958,7 @@ mod tests {
         };
         let mut m = WorldModel::new(3);
         let truth = (&ball, &keepers[..], &takers[..]);
-        m.update(&p, Me::Keeper(0), truth, (0, false), &mut rng);
+        m.update(&p, Me::Keeper(0), truth, 0, &mut rng);
         assert_eq!(m.keepers[0].pos, keepers[0].pos, "myself, exactly");
         assert!((m.ball.pos - ball.pos).norm() < 0.2 && m.ball.vel.x > 0.9);
         assert!((m.keepers[2].pos - keepers[2].pos).norm() < 0.6 && m.keepers[2].known);
@@ -973,7 +973,7 @@ mod tests {
         assert!(m.all_players_confident(2, 0));
         // Between sights the ball moves on by its believed velocity.
         let truth = (&ball, &keepers[..], &takers[..]);
-        m.update(&p, Me::Keeper(0), truth, (2, false), &mut rng);
+        m.update(&p, Me::Keeper(0), truth, 2, &mut rng);
         assert!((m.ball.pos.x - (3.0 + 1.0)).abs() < 0.2);
         m.wipe();
         assert_eq!(m.ball.confidence(3), 0.0);
@@ -1011,7 +1011,9 @@ mod tests {
                 vel_seen: 0,
                 ..Belief::default()
             };
-            m.commanded(&p, &before, Command::Dash { power: 100.0 });
+            if collisions {
+                m.commanded(&p, &before, Command::Dash { power: 100.0 });
+            }
             let now = [Player {
                 pos: v2(0.2, 0.0),
                 vel: vel_now,
@@ -1020,13 +1022,7 @@ mod tests {
             let mut rng = Pcg64Mcg::seed_from_u64(1);
             // Phase 1 has no sight at cycle 1: the belief is all there is.
             assert!(!m.sees(1));
-            m.update(
-                &p,
-                Me::Keeper(0),
-                (&ball, &now, &[]),
-                (1, collisions),
-                &mut rng,
-            );
+            m.update(&p, Me::Keeper(0), (&ball, &now, &[]), 1, &mut rng);
             assert_eq!(m.expected, None);
             (m.ball.pos, m.ball.vel)
         };

@@ -359,14 +359,7 @@ impl World {
                 m.wipe();
             }
             let truth = (&*ball, keepers, takers);
-            let collisions = config.sense_collision;
-            m.update(
-                p,
-                who(i),
-                truth,
-                (*cycle, collisions),
-                &mut streams.perception,
-            );
+            m.update(p, who(i), truth, *cycle, &mut streams.perception);
         }
         *wiped = false;
         if learning {
@@ -394,7 +387,9 @@ impl World {
                 m.kicked(p, &me_pl, &b, power, dir);
             }
             m.turn_neck(p, &me_pl, cmd, look);
-            m.commanded(p, &me_pl, cmd);
+            if config.sense_collision {
+                m.commanded(p, &me_pl, cmd);
+            }
             commands[i] = cmd;
         }
         // One teammate's say message each, heard after every decision of this cycle.
