@@ -188,11 +188,12 @@ impl NetServerPorts {
         let start = Instant::now();
         let all = TakerSet::all(self.takers);
         while self.hello != all {
-            if self.aborted() || !self.pump(start + timeout, None) {
-                return Err(HandshakeError::Timeout {
-                    missing: all.minus(self.hello),
-                    waited: start.elapsed(),
-                });
+            let (missing, waited) = (all.minus(self.hello), start.elapsed());
+            if self.aborted() {
+                return Err(HandshakeError::Aborted { missing, waited });
+            }
+            if !self.pump(start + timeout, None) {
+                return Err(HandshakeError::Timeout { missing, waited });
             }
         }
         Ok(())

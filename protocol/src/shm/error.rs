@@ -71,6 +71,12 @@ pub enum HandshakeError {
     Net(#[from] NetError),
     #[error("timed out after {waited:?} waiting for the takers' hello: missing taker(s) {missing}")]
     Timeout { missing: TakerSet, waited: Duration },
+    /// The abort flag (the process's stop flag, see `ServerPorts::abort_on`) was raised
+    /// before every taker said hello.
+    #[error(
+        "stopped after {waited:?} while waiting for the takers' hello: missing taker(s) {missing}"
+    )]
+    Aborted { missing: TakerSet, waited: Duration },
 }
 
 /// Sending a message (observation, arguments, action, stop).

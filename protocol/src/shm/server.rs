@@ -201,7 +201,10 @@ impl<S: ShmService> ServerPorts<S> {
         let start = Instant::now();
         let all = TakerSet::all(self.takers);
         let wait = self.wait;
-        let ready = wait.wait_until(&self.wake, start + timeout, || {
+        let abort = self.abort.clone();
+        let aborted = || abort.as_ref().is_some_and(|a| a.load(Ordering::Relaxed));
+        let mut connected = false;
+        wait.wait_until(&self.wake, start + timeout, || {
             drain_hellos(
                 &self.control_up,
                 self.run_id,
@@ -209,15 +212,14 @@ impl<S: ShmService> ServerPorts<S> {
                 &mut self.hello,
                 &mut self.stats,
             )?;
-            Ok(self.hello == all && self.services.all_ports_connected(self.takers))
+            connected = self.hello == all && self.services.all_ports_connected(self.takers);
+            Ok(connected || aborted())
         })?;
-        if ready {
-            Ok(())
-        } else {
-            Err(HandshakeError::Timeout {
-                missing: all.minus(self.hello),
-                waited: start.elapsed(),
-            })
+        let (missing, waited) = (all.minus(self.hello), start.elapsed());
+        match (connected, aborted()) {
+            (true, _) => Ok(()),
+            (false, true) => Err(HandshakeError::Aborted { missing, waited }),
+            (false, false) => Err(HandshakeError::Timeout { missing, waited }),
         }
     }
 

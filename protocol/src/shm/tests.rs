@@ -376,6 +376,27 @@ fn handshake_names_the_taker_that_never_came() {
     assert!(ServerPorts::<local::Service>::create(&domain, 0, WaitStrategy::blocking()).is_err());
 }
 
+#[test]
+fn a_raised_stop_flag_ends_the_handshake_at_once() {
+    // A server stopped (its launcher died) before its takers came must not sit out the
+    // handshake timeout.
+    let run = run_id(11);
+    let domain = Domain::new(run).unwrap();
+    let mut server =
+        ServerPorts::<local::Service>::create(&domain, 2, WaitStrategy::blocking()).unwrap();
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(true));
+    server.abort_on(stop);
+    let started = Instant::now();
+    match server.wait_for_takers(Duration::from_secs(600)) {
+        Err(HandshakeError::Aborted { missing, .. }) => assert_eq!(missing, TakerSet::all(2)),
+        r => panic!("unexpected {r:?}"),
+    }
+    assert!(
+        started.elapsed() < Duration::from_secs(60),
+        "sat out the timeout"
+    );
+}
+
 /// One taker's side of the lock-step loop; returns its stats.
 fn taker_loop<S: ShmService>(
     domain: Domain,
