@@ -50,14 +50,16 @@ struct Cli {
     /// hear messages, the default) or exact (the state, as in earlier runs).
     #[arg(long, default_value = "framework", value_parser = parse_perception)]
     perception: Perception,
-    /// How a keeper carries a multi-kick pass on: keeper (to the keeper of its first kick, the
-    /// default) or rank (keepaway's keeperWithBall: unsure holders hold, the pass re-resolved
-    /// by rank every cycle).
-    #[arg(long, default_value = "keeper", value_parser = parse_follow_through)]
+    /// How a keeper carries a multi-kick pass on: rank (keepaway's keeperWithBall: unsure
+    /// holders hold, the pass re-resolved by rank every cycle; the default) or keeper (to the
+    /// keeper of its first kick, as runs before 2026-12-16).
+    #[arg(long, default_value = "rank", value_parser = parse_follow_through)]
     follow_through: FollowThrough,
     /// The framework's collision check on sense_body in the hand-coded players' world models
-    /// (updateAgentAndBallAfterSense).
-    #[arg(long)]
+    /// (updateAgentAndBallAfterSense): true (the default; a bare --sense-collision too) or
+    /// false (runs before 2026-12-16).
+    #[arg(long, value_name = "BOOL", default_value_t = true, num_args = 0..=1,
+          default_missing_value = "true", action = clap::ArgAction::Set)]
     sense_collision: bool,
     /// Also write a cycle-by-cycle trace (the format of the reference rcssserver trace) here.
     #[arg(long)]

@@ -737,7 +737,7 @@ mod tests {
         assert_eq!(p.series[2].config["c"].as_float(), Some(2.0));
         let text = include_str!("../../assets/experiments/ablation-simulator.toml");
         let p = parse(text, "ablation-simulator.toml", "a", Overrides::default()).unwrap();
-        assert_eq!(p.series.len(), 3 * 8);
+        assert_eq!(p.series.len(), 3 * 10);
         let old = p
             .series
             .iter()
@@ -746,6 +746,8 @@ mod tests {
         let world = old.config["world"].as_table().unwrap();
         assert_eq!(world["perception"].as_str(), Some("exact"));
         assert_eq!(world["hold_distance"].as_float(), Some(5.0));
+        assert_eq!(world["follow_through"].as_str(), Some("keeper"));
+        assert_eq!(world["sense_collision"].as_bool(), Some(false));
         assert!(p.series.iter().all(|s| !s.learning && s.hours == 2.0));
         // The weight-table studies: every learner table they set is a valid `[learner]`.
         for (name, text, series) in [

@@ -178,10 +178,10 @@ mod tests {
             }
         }
         assert!(episodes > 50, "{episodes}");
-        // Keepers pass a few times per episode in rcssserver; none or one per cycle is a
-        // broken count.
-        let per_episode = d.passes as f64 / episodes as f64;
-        assert!((0.5..20.0).contains(&per_episode), "{per_episode}");
+        // Keepers pass about 0.6 times per second of play in rcssserver (its 3-Takeaway
+        // trace); none, or one per cycle (10 per second), is a broken count.
+        let per_second = d.passes as f64 / (world.cycle() as f64 / 10.0);
+        assert!((0.2..2.0).contains(&per_second), "{per_second}");
         assert!(d.taken_before_first_pass > 0 && d.taken_before_first_pass < taken);
     }
 

@@ -60,8 +60,9 @@ pub struct WorldConfig {
     /// models (tjpalmer/keepaway `WorldModelUpdate.cc` `updateAgentAndBallAfterSense`,
     /// `updateBallForCollision`): a player whose sensed velocity turned round and fell below a
     /// quarter of the expected one, with the believed ball near, puts that ball 0.2 m from
-    /// itself at −0.1 times its velocity. Off by default, as every committed result was made
-    /// without it (docs/fidelity.md).
+    /// itself at −0.1 times its velocity. On by default (since 2026-12-16, with
+    /// [`FollowThrough::Rank`]: each alone moves the episodes away from rcssserver's, together
+    /// towards them, docs/fidelity.md); false reproduces earlier runs.
     pub sense_collision: bool,
     /// Optional episode time limit in cycles (off in the server).
     pub episode_timeout: Option<u64>,
@@ -103,14 +104,14 @@ pub enum Perception {
 #[serde(rename_all = "kebab-case")]
 pub enum FollowThrough {
     /// The pass goes on to the keeper chosen at its first kick, and a holder unsure of the
-    /// players holds only when no pass is under way (earlier runs; the default, as every
-    /// committed result was made with it).
-    #[default]
+    /// players holds only when no pass is under way (runs before 2026-12-16).
     Keeper,
     /// keepaway's `KeepawayPlayer::keeperWithBall` and `interpretKeeperAction`
     /// (tjpalmer/keepaway `player/KeepawayPlayer.cc`): the state variables first, so an unsure
     /// holder holds even mid-pass ("clueless"), then the pass carried on by its action number,
     /// the rank among my teammates by distance, re-resolved every cycle (`sortClosestTo`).
+    /// The default.
+    #[default]
     Rank,
 }
 
@@ -128,7 +129,7 @@ impl Default for WorldConfig {
             intercept: InterceptModel::default(),
             perception: Perception::default(),
             follow_through: FollowThrough::default(),
-            sense_collision: false,
+            sense_collision: true,
             episode_timeout: None,
             taker_control: TakerControl::Learning,
             observation: ObservationMode::Exact,
@@ -192,14 +193,14 @@ mod tests {
     /// The `[world]` keys of the two framework options, and their defaults (every committed
     /// result was made without them).
     #[test]
-    fn follow_through_and_sense_collision_parse_and_default_off() {
+    fn follow_through_and_sense_collision_parse_and_default_to_the_framework() {
         let c: WorldConfig = toml::from_str("").unwrap();
-        assert_eq!(c.follow_through, FollowThrough::Keeper);
-        assert!(!c.sense_collision);
-        let c: WorldConfig =
-            toml::from_str("follow_through = \"rank\"\nsense_collision = true").unwrap();
         assert_eq!(c.follow_through, FollowThrough::Rank);
         assert!(c.sense_collision);
+        let c: WorldConfig =
+            toml::from_str("follow_through = \"keeper\"\nsense_collision = false").unwrap();
+        assert_eq!(c.follow_through, FollowThrough::Keeper);
+        assert!(!c.sense_collision);
         let err = toml::from_str::<WorldConfig>("follow_through = \"id\"").unwrap_err();
         assert!(err.to_string().contains("follow_through"), "{err}");
     }
