@@ -196,13 +196,16 @@ impl<S: ShmService> ServerPorts<S> {
     /// Readiness handshake: returns once every taker's hello arrived and the services'
     /// dynamic configs show all of the takers' ports, so nothing published afterwards can be
     /// lost to a port that does not exist yet. Errors naming the takers still missing after
-    /// `timeout`.
+    /// `timeout`, or as soon as the abort flag ([`ServerPorts::abort_on`]) is raised.
     pub fn wait_for_takers(&mut self, timeout: Duration) -> Result<(), HandshakeError> {
         let start = Instant::now();
         let all = TakerSet::all(self.takers);
         let wait = self.wait;
-        let abort = self.abort.clone();
-        let aborted = || abort.as_ref().is_some_and(|a| a.load(Ordering::Relaxed));
+        let aborted = || {
+            self.abort
+                .as_ref()
+                .is_some_and(|a| a.load(Ordering::Relaxed))
+        };
         let mut connected = false;
         wait.wait_until(&self.wake, start + timeout, || {
             drain_hellos(
