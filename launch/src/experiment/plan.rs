@@ -821,6 +821,62 @@ mod tests {
     }
 
     #[test]
+    fn presets_of_results_not_yet_regenerated_pin_the_old_simulator() {
+        // Until docs/results is regenerated on the default of 2026-12-16, these reproduce the
+        // committed results on the simulator they were made with.
+        let mut plans = vec![
+            Plan::from_preset(Preset::Fig4Two, Overrides::default()).unwrap(),
+            Plan::from_preset(Preset::Fig4Three, Overrides::default()).unwrap(),
+        ];
+        for (name, text) in [
+            (
+                "baselines",
+                include_str!("../../assets/experiments/baselines.toml"),
+            ),
+            (
+                "tables",
+                include_str!("../../assets/experiments/tables.toml"),
+            ),
+            (
+                "tables-4t",
+                include_str!("../../assets/experiments/tables-4t.toml"),
+            ),
+            (
+                "hashing",
+                include_str!("../../assets/experiments/hashing.toml"),
+            ),
+            (
+                "safe-4t",
+                include_str!("../../assets/experiments/safe-4t.toml"),
+            ),
+            ("comms", include_str!("../../assets/experiments/comms.toml")),
+            (
+                "comms-safe",
+                include_str!("../../assets/experiments/comms-safe.toml"),
+            ),
+        ] {
+            plans.push(parse(text, name, "t", Overrides::default()).unwrap());
+        }
+        for p in &plans {
+            for s in &p.series {
+                let world = &s.config["world"];
+                assert_eq!(
+                    world["follow_through"].as_str(),
+                    Some("keeper"),
+                    "{}",
+                    p.name
+                );
+                assert_eq!(
+                    world["sense_collision"].as_bool(),
+                    Some(false),
+                    "{}",
+                    p.name
+                );
+            }
+        }
+    }
+
+    #[test]
     fn seeds_are_common_to_all_strategies_and_folders_follow_the_contract() {
         let p = plan("takers = 3\nstrategies = [\"aarl\", \"sarsa\"]\nruns = 2\nbase_seed = 7")
             .unwrap();
