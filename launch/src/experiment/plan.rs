@@ -820,19 +820,40 @@ mod tests {
         }
     }
 
+    /// The world table each series of a shipped experiment runs with.
+    fn shipped_worlds(name: &str, text: &str) -> Vec<(String, Option<String>, Option<bool>)> {
+        parse(text, name, "t", Overrides::default())
+            .unwrap()
+            .series
+            .iter()
+            .map(|s| {
+                let world = s.config.get("world");
+                (
+                    name.to_string(),
+                    world
+                        .and_then(|w| w.get("follow_through"))
+                        .and_then(|v| v.as_str())
+                        .map(str::to_string),
+                    world
+                        .and_then(|w| w.get("sense_collision"))
+                        .and_then(|v| v.as_bool()),
+                )
+            })
+            .collect()
+    }
+
     #[test]
-    fn presets_of_results_not_yet_regenerated_pin_the_old_simulator() {
-        // Until docs/results is regenerated on the default of 2026-12-16, these reproduce the
-        // committed results on the simulator they were made with.
-        let mut plans = vec![
-            Plan::from_preset(Preset::Fig4Two, Overrides::default()).unwrap(),
-            Plan::from_preset(Preset::Fig4Three, Overrides::default()).unwrap(),
-        ];
+    fn presets_run_the_simulator_their_committed_results_were_made_with() {
+        // Regenerated on the default of 2026-12-16: nothing may pin the old simulator.
+        for (name, text) in [("fig4-2", FIG4_2), ("fig4-3", FIG4_3)] {
+            for (name, follow, collision) in shipped_worlds(name, text) {
+                assert!(matches!(follow.as_deref(), None | Some("rank")), "{name}");
+                assert!(matches!(collision, None | Some(true)), "{name}");
+            }
+        }
+        // Not regenerated yet: these reproduce their committed results on the simulator of
+        // 2026-12-15.
         for (name, text) in [
-            (
-                "baselines",
-                include_str!("../../assets/experiments/baselines.toml"),
-            ),
             (
                 "tables",
                 include_str!("../../assets/experiments/tables.toml"),
@@ -845,33 +866,23 @@ mod tests {
                 "hashing",
                 include_str!("../../assets/experiments/hashing.toml"),
             ),
+            ("comms", include_str!("../../assets/experiments/comms.toml")),
+            (
+                "baselines",
+                include_str!("../../assets/experiments/baselines.toml"),
+            ),
             (
                 "safe-4t",
                 include_str!("../../assets/experiments/safe-4t.toml"),
             ),
-            ("comms", include_str!("../../assets/experiments/comms.toml")),
             (
                 "comms-safe",
                 include_str!("../../assets/experiments/comms-safe.toml"),
             ),
         ] {
-            plans.push(parse(text, name, "t", Overrides::default()).unwrap());
-        }
-        for p in &plans {
-            for s in &p.series {
-                let world = &s.config["world"];
-                assert_eq!(
-                    world["follow_through"].as_str(),
-                    Some("keeper"),
-                    "{}",
-                    p.name
-                );
-                assert_eq!(
-                    world["sense_collision"].as_bool(),
-                    Some(false),
-                    "{}",
-                    p.name
-                );
+            for (name, follow, collision) in shipped_worlds(name, text) {
+                assert_eq!(follow.as_deref(), Some("keeper"), "{name}");
+                assert_eq!(collision, Some(false), "{name}");
             }
         }
     }
