@@ -845,7 +845,14 @@ mod tests {
     #[test]
     fn presets_run_the_simulator_their_committed_results_were_made_with() {
         // Regenerated on the default of 2026-12-16: nothing may pin the old simulator.
-        for (name, text) in [("fig4-2", FIG4_2), ("fig4-3", FIG4_3)] {
+        for (name, text) in [
+            ("fig4-2", FIG4_2),
+            ("fig4-3", FIG4_3),
+            (
+                "safe-4t",
+                include_str!("../../assets/experiments/safe-4t.toml"),
+            ),
+        ] {
             for (name, follow, collision) in shipped_worlds(name, text) {
                 assert!(matches!(follow.as_deref(), None | Some("rank")), "{name}");
                 assert!(matches!(collision, None | Some(true)), "{name}");
@@ -870,10 +877,6 @@ mod tests {
             (
                 "baselines",
                 include_str!("../../assets/experiments/baselines.toml"),
-            ),
-            (
-                "safe-4t",
-                include_str!("../../assets/experiments/safe-4t.toml"),
             ),
             (
                 "comms-safe",
