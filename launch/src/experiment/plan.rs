@@ -852,6 +852,10 @@ mod tests {
                 "safe-4t",
                 include_str!("../../assets/experiments/safe-4t.toml"),
             ),
+            (
+                "comms-safe",
+                include_str!("../../assets/experiments/comms-safe.toml"),
+            ),
         ] {
             for (name, follow, collision) in shipped_worlds(name, text) {
                 assert!(matches!(follow.as_deref(), None | Some("rank")), "{name}");
@@ -877,10 +881,6 @@ mod tests {
             (
                 "baselines",
                 include_str!("../../assets/experiments/baselines.toml"),
-            ),
-            (
-                "comms-safe",
-                include_str!("../../assets/experiments/comms-safe.toml"),
             ),
         ] {
             for (name, follow, collision) in shipped_worlds(name, text) {
