@@ -684,6 +684,17 @@ fn slug(variant: &str) -> String {
 mod tests {
     use super::*;
 
+    // The other shipped experiment files (the presets' are in the module above).
+    const BASELINES: &str = include_str!("../../assets/experiments/baselines.toml");
+    const TABLES: &str = include_str!("../../assets/experiments/tables.toml");
+    const TABLES_4T: &str = include_str!("../../assets/experiments/tables-4t.toml");
+    const HASHING: &str = include_str!("../../assets/experiments/hashing.toml");
+    const SAFE_4T: &str = include_str!("../../assets/experiments/safe-4t.toml");
+    const COMMS_SAFE: &str = include_str!("../../assets/experiments/comms-safe.toml");
+    const ABLATION_C: &str = include_str!("../../assets/experiments/ablation-c.toml");
+    const ABLATION_SIMULATOR: &str =
+        include_str!("../../assets/experiments/ablation-simulator.toml");
+
     fn plan(text: &str) -> Result<Plan, PlanError> {
         parse(text, "exp.toml", "exp", Overrides::default())
     }
@@ -717,12 +728,22 @@ mod tests {
 
     #[test]
     fn shipped_example_files_parse() {
-        let text = include_str!("../../assets/experiments/baselines.toml");
-        let p = parse(text, "baselines.toml", "baselines", Overrides::default()).unwrap();
+        let p = parse(
+            BASELINES,
+            "baselines.toml",
+            "baselines",
+            Overrides::default(),
+        )
+        .unwrap();
         assert_eq!(p.taker_counts(), [2, 3, 4]);
         assert_eq!(p.series.len(), 21);
-        let text = include_str!("../../assets/experiments/ablation-c.toml");
-        let p = parse(text, "ablation-c.toml", "ablation-c", Overrides::default()).unwrap();
+        let p = parse(
+            ABLATION_C,
+            "ablation-c.toml",
+            "ablation-c",
+            Overrides::default(),
+        )
+        .unwrap();
         let labels: Vec<_> = p.series.iter().map(Series::label).collect();
         assert_eq!(
             labels,
@@ -735,8 +756,13 @@ mod tests {
             ]
         );
         assert_eq!(p.series[2].config["c"].as_float(), Some(2.0));
-        let text = include_str!("../../assets/experiments/ablation-simulator.toml");
-        let p = parse(text, "ablation-simulator.toml", "a", Overrides::default()).unwrap();
+        let p = parse(
+            ABLATION_SIMULATOR,
+            "ablation-simulator.toml",
+            "a",
+            Overrides::default(),
+        )
+        .unwrap();
         assert_eq!(p.series.len(), 3 * 10);
         let old = p
             .series
@@ -751,31 +777,11 @@ mod tests {
         assert!(p.series.iter().all(|s| !s.learning && s.hours == 2.0));
         // The weight-table studies: every learner table they set is a valid `[learner]`.
         for (name, text, series) in [
-            (
-                "tables.toml",
-                include_str!("../../assets/experiments/tables.toml"),
-                8,
-            ),
-            (
-                "tables-4t.toml",
-                include_str!("../../assets/experiments/tables-4t.toml"),
-                10,
-            ),
-            (
-                "hashing.toml",
-                include_str!("../../assets/experiments/hashing.toml"),
-                8,
-            ),
-            (
-                "safe-4t.toml",
-                include_str!("../../assets/experiments/safe-4t.toml"),
-                2,
-            ),
-            (
-                "comms-safe.toml",
-                include_str!("../../assets/experiments/comms-safe.toml"),
-                3,
-            ),
+            ("tables.toml", TABLES, 8),
+            ("tables-4t.toml", TABLES_4T, 10),
+            ("hashing.toml", HASHING, 8),
+            ("safe-4t.toml", SAFE_4T, 2),
+            ("comms-safe.toml", COMMS_SAFE, 3),
         ] {
             let p = parse(text, name, "t", Overrides::default()).unwrap();
             assert_eq!(p.series.len(), series, "{name}");
@@ -785,30 +791,15 @@ mod tests {
                 c.validate().unwrap();
             }
         }
-        let p = parse(
-            include_str!("../../assets/experiments/safe-4t.toml"),
-            "safe-4t.toml",
-            "t",
-            Overrides::default(),
-        )
-        .unwrap();
+        let p = parse(SAFE_4T, "safe-4t.toml", "t", Overrides::default()).unwrap();
         assert!(p.series.iter().all(|s| {
             s.config["learner"]["hashing"].as_str() == Some("collision-safe") && s.takers == 4
         }));
         // The studies made with plain hashing pin it, so they reproduce under the default.
         for (name, text) in [
-            (
-                "tables.toml",
-                include_str!("../../assets/experiments/tables.toml"),
-            ),
-            (
-                "tables-4t.toml",
-                include_str!("../../assets/experiments/tables-4t.toml"),
-            ),
-            (
-                "comms.toml",
-                include_str!("../../assets/experiments/comms.toml"),
-            ),
+            ("tables.toml", TABLES),
+            ("tables-4t.toml", TABLES_4T),
+            ("comms.toml", COMMS),
         ] {
             let p = parse(text, name, "t", Overrides::default()).unwrap();
             assert!(
@@ -820,8 +811,9 @@ mod tests {
         }
     }
 
-    /// The world table each series of a shipped experiment runs with.
-    fn shipped_worlds(name: &str, text: &str) -> Vec<(String, Option<String>, Option<bool>)> {
+    /// `[world] follow_through` and `sense_collision` of each series of a shipped experiment
+    /// (`None` where the series leaves the default).
+    fn shipped_worlds(name: &str, text: &str) -> Vec<(Option<String>, Option<bool>)> {
         parse(text, name, "t", Overrides::default())
             .unwrap()
             .series
@@ -829,7 +821,6 @@ mod tests {
             .map(|s| {
                 let world = s.config.get("world");
                 (
-                    name.to_string(),
                     world
                         .and_then(|w| w.get("follow_through"))
                         .and_then(|v| v.as_str())
@@ -848,16 +839,10 @@ mod tests {
         for (name, text) in [
             ("fig4-2", FIG4_2),
             ("fig4-3", FIG4_3),
-            (
-                "safe-4t",
-                include_str!("../../assets/experiments/safe-4t.toml"),
-            ),
-            (
-                "comms-safe",
-                include_str!("../../assets/experiments/comms-safe.toml"),
-            ),
+            ("safe-4t", SAFE_4T),
+            ("comms-safe", COMMS_SAFE),
         ] {
-            for (name, follow, collision) in shipped_worlds(name, text) {
+            for (follow, collision) in shipped_worlds(name, text) {
                 assert!(matches!(follow.as_deref(), None | Some("rank")), "{name}");
                 assert!(matches!(collision, None | Some(true)), "{name}");
             }
@@ -865,25 +850,13 @@ mod tests {
         // Not regenerated yet: these reproduce their committed results on the simulator of
         // 2026-12-15.
         for (name, text) in [
-            (
-                "tables",
-                include_str!("../../assets/experiments/tables.toml"),
-            ),
-            (
-                "tables-4t",
-                include_str!("../../assets/experiments/tables-4t.toml"),
-            ),
-            (
-                "hashing",
-                include_str!("../../assets/experiments/hashing.toml"),
-            ),
-            ("comms", include_str!("../../assets/experiments/comms.toml")),
-            (
-                "baselines",
-                include_str!("../../assets/experiments/baselines.toml"),
-            ),
+            ("tables", TABLES),
+            ("tables-4t", TABLES_4T),
+            ("hashing", HASHING),
+            ("comms", COMMS),
+            ("baselines", BASELINES),
         ] {
-            for (name, follow, collision) in shipped_worlds(name, text) {
+            for (follow, collision) in shipped_worlds(name, text) {
                 assert_eq!(follow.as_deref(), Some("keeper"), "{name}");
                 assert_eq!(collision, Some(false), "{name}");
             }
