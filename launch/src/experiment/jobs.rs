@@ -2,9 +2,11 @@
 //! own run folder. A folder that already holds a complete `summary.json` from the same settings
 //! is skipped (resuming); a failed run is reported and the others go on.
 
-use super::plan::{Plan, RunSpec};
+use super::plan::{Plan, RunSpec, Series};
 use super::results::{self, EPISODES, SUMMARY};
 use super::stats::CYCLES_PER_HOUR;
+use crate::run::{RunConfig, Transport};
+use aarl_agent::Strategy;
 use indicatif::ProgressBar;
 use std::ffi::OsString;
 use std::fmt::Write as _;
@@ -123,7 +125,14 @@ pub fn prepare(out: &Path, plan: &Plan) -> Result<Prepared, JobsError> {
                     summary.simulated_hours, series.hours
                 ));
             }
-            if old_config != config {
+            if !same_settings(
+                &dir,
+                &old_config,
+                &config,
+                series,
+                spec.seed,
+                plan.transport,
+            ) {
                 what.push(format!("a different {CONFIG_IN}"));
             }
             if !what.is_empty() {
@@ -189,6 +198,59 @@ pub fn prepare(out: &Path, plan: &Plan) -> Result<Prepared, JobsError> {
         });
     }
     Ok((done, jobs, notices))
+}
+
+/// Whether the finished run in `dir` (its `config-in.toml` text `old`) was made with the
+/// settings this experiment gives it (`new`): the same text, or a text that resolves to the run's
+/// `config.toml` (a preset that spells out a default, such as `hashing = "collision-safe"`, asks
+/// for the same run as one that leaves it out, so its finished runs are reused).
+fn same_settings(
+    dir: &Path,
+    old: &str,
+    new: &str,
+    series: &Series,
+    seed: u64,
+    transport: Option<Transport>,
+) -> bool {
+    if old == new {
+        return true;
+    }
+    let Ok(made) = std::fs::read_to_string(dir.join("config.toml")) else {
+        return false;
+    };
+    let (Ok(made), Ok(wanted)) = (
+        RunConfig::from_toml_str(&made, "config.toml"),
+        run_config(dir, new, series, seed, transport),
+    ) else {
+        return false;
+    };
+    made == wanted
+}
+
+/// The `config.toml` that `aarl run` resolves for a job of [`prepare`]: `config` (the job's
+/// `config-in.toml` in `dir`) with the flags [`prepare`] passes.
+fn run_config(
+    dir: &Path,
+    config: &str,
+    series: &Series,
+    seed: u64,
+    transport: Option<Transport>,
+) -> anyhow::Result<RunConfig> {
+    let mut c = RunConfig::from_toml_str(config, CONFIG_IN)?;
+    if let Some(args) = &c.args
+        && args.is_relative()
+    {
+        c.args = Some(dir.join(args));
+    }
+    c.takers = series.takers as usize;
+    c.strategy = series.strategy.parse::<Strategy>()?;
+    c.hours = series.hours;
+    c.seed = seed;
+    if let Some(t) = transport {
+        c.transport = t;
+    }
+    c.resolve()?;
+    Ok(c)
 }
 
 /// What [`prepare`] found: finished runs, jobs to run, notices for the user.
@@ -535,6 +597,77 @@ mod tests {
         let changed = plan("strategies = [\"aarl\"]\nruns = 1\nhours = 1\n[run]\nx = 1");
         let err = prepare(out.path(), &changed).unwrap_err().to_string();
         assert!(err.contains("a different config-in.toml"), "{err}");
+    }
+
+    /// What the child `aarl run` resolves from a job's arguments (its `config.toml`).
+    fn resolved_by_aarl_run(job: &Job) -> RunConfig {
+        #[derive(clap::Parser)]
+        struct Aarl {
+            #[command(subcommand)]
+            command: Sub,
+        }
+        #[derive(clap::Subcommand)]
+        enum Sub {
+            Run(crate::run::RunArgs),
+        }
+        let args = std::iter::once(OsString::from("aarl")).chain(job.args.iter().cloned());
+        let Sub::Run(run) = <Aarl as clap::Parser>::try_parse_from(args)
+            .unwrap()
+            .command;
+        run.resolve().unwrap()
+    }
+
+    #[test]
+    fn a_finished_run_whose_config_in_spells_out_a_default_is_reused() {
+        let out = tempfile::tempdir().unwrap();
+        let head = "strategies = [\"aarl\"]\nruns = 1\nhours = 0.5\ntransport = \"in-process\"";
+        let explicit = plan(&format!(
+            "{head}\n[run]\nlearner = {{ hashing = \"collision-safe\" }}"
+        ));
+        let (_, jobs, _) = prepare(out.path(), &explicit).unwrap();
+        let dir = out.path().join("aarl-2t-s1");
+        fixtures::write_run(&dir, "aarl", 2, 1, 18_000, &[(50, 50)]);
+        let made = resolved_by_aarl_run(&jobs[0]);
+        std::fs::write(dir.join("config.toml"), made.to_toml().unwrap()).unwrap();
+
+        // The default spelt out or left out: the same run, reused.
+        let (done, jobs, _) = prepare(out.path(), &plan(head)).unwrap();
+        assert_eq!((done.len(), jobs.len()), (1, 0));
+        assert_eq!(
+            std::fs::read_to_string(dir.join(CONFIG_IN)).unwrap(),
+            "[learner]\nhashing = \"collision-safe\"\n",
+            "the run's own input is left as it was made"
+        );
+        // Another value resolves to another run.
+        let plain = plan(&format!(
+            "{head}\n[run]\nlearner = {{ hashing = \"plain\" }}"
+        ));
+        let err = prepare(out.path(), &plain).unwrap_err().to_string();
+        assert!(err.contains("a different config-in.toml"), "{err}");
+        // So does another transport (the flag, not the file).
+        let shm = plan(&head.replace("in-process", "shm"));
+        let err = prepare(out.path(), &shm).unwrap_err().to_string();
+        assert!(err.contains("a different config-in.toml"), "{err}");
+        // Without the run's config.toml only the same text counts.
+        std::fs::remove_file(dir.join("config.toml")).unwrap();
+        let err = prepare(out.path(), &plan(head)).unwrap_err().to_string();
+        assert!(err.contains("a different config-in.toml"), "{err}");
+    }
+
+    #[test]
+    fn prepare_resolves_a_run_as_aarl_run_does() {
+        let out = tempfile::tempdir().unwrap();
+        let p = plan(
+            "takers = [2, 3]\nstrategies = [\"aarl\", \"keepaway\"]\nruns = 2\nbase_seed = 7\nhours = 0.5\nfixed_hours = 0.25\ntransport = \"in-process\"\n[run]\nlearner = { alpha = 0.2 }\nworld = { hold_distance = 5.0 }",
+        );
+        let (_, jobs, _) = prepare(out.path(), &p).unwrap();
+        assert_eq!(jobs.len(), 8);
+        for (job, spec) in jobs.iter().zip(p.runs()) {
+            let series = &p.series[spec.series];
+            let text = std::fs::read_to_string(job.dir.join(CONFIG_IN)).unwrap();
+            let ours = run_config(&job.dir, &text, series, spec.seed, p.transport).unwrap();
+            assert_eq!(ours, resolved_by_aarl_run(job), "{}", job.name);
+        }
     }
 
     /// A shell stands in for `aarl run`: `$9` is the seed, `${13}` the run folder.

@@ -136,7 +136,7 @@ fn parse_observation(s: &str) -> Result<ObservationMode, String> {
 }
 
 impl RunArgs {
-    fn resolve(&self) -> anyhow::Result<RunConfig> {
+    pub(crate) fn resolve(&self) -> anyhow::Result<RunConfig> {
         let mut c = match &self.config {
             Some(path) => RunConfig::from_file(path)?,
             None => RunConfig::default(),
