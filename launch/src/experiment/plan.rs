@@ -841,6 +841,7 @@ mod tests {
             ("fig4-3", FIG4_3),
             ("safe-4t", SAFE_4T),
             ("comms-safe", COMMS_SAFE),
+            ("baselines", BASELINES),
         ] {
             for (follow, collision) in shipped_worlds(name, text) {
                 assert!(matches!(follow.as_deref(), None | Some("rank")), "{name}");
@@ -854,7 +855,6 @@ mod tests {
             ("tables-4t", TABLES_4T),
             ("hashing", HASHING),
             ("comms", COMMS),
-            ("baselines", BASELINES),
         ] {
             for (follow, collision) in shipped_worlds(name, text) {
                 assert_eq!(follow.as_deref(), Some("keeper"), "{name}");
