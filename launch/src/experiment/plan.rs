@@ -842,6 +842,7 @@ mod tests {
             ("safe-4t", SAFE_4T),
             ("comms-safe", COMMS_SAFE),
             ("baselines", BASELINES),
+            ("hashing", HASHING),
         ] {
             for (follow, collision) in shipped_worlds(name, text) {
                 assert!(matches!(follow.as_deref(), None | Some("rank")), "{name}");
@@ -853,7 +854,6 @@ mod tests {
         for (name, text) in [
             ("tables", TABLES),
             ("tables-4t", TABLES_4T),
-            ("hashing", HASHING),
             ("comms", COMMS),
         ] {
             for (follow, collision) in shipped_worlds(name, text) {
