@@ -236,12 +236,7 @@ fn run_config(
     seed: u64,
     transport: Option<Transport>,
 ) -> anyhow::Result<RunConfig> {
-    let mut c = RunConfig::from_toml_str(config, CONFIG_IN)?;
-    if let Some(args) = &c.args
-        && args.is_relative()
-    {
-        c.args = Some(dir.join(args));
-    }
+    let mut c = RunConfig::from_toml_in(config, CONFIG_IN, dir)?;
     c.takers = series.takers as usize;
     c.strategy = series.strategy.parse::<Strategy>()?;
     c.hours = series.hours;

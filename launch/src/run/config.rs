@@ -101,11 +101,18 @@ impl RunConfig {
     /// defaults). Relative `args` paths are taken relative to the file.
     pub fn from_file(path: &Path) -> anyhow::Result<RunConfig> {
         let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
-        let mut config = RunConfig::from_toml_str(&text, &path.display().to_string())?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        RunConfig::from_toml_in(&text, &path.display().to_string(), dir)
+    }
+
+    /// The config in `text` as if read from a file in `dir` (relative `args` paths are taken
+    /// relative to `dir`); `origin` names it in errors.
+    pub fn from_toml_in(text: &str, origin: &str, dir: &Path) -> anyhow::Result<RunConfig> {
+        let mut config = RunConfig::from_toml_str(text, origin)?;
         if let Some(args) = &config.args
             && args.is_relative()
         {
-            config.args = Some(path.parent().unwrap_or(Path::new(".")).join(args));
+            config.args = Some(dir.join(args));
         }
         Ok(config)
     }
