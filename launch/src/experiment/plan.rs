@@ -843,6 +843,7 @@ mod tests {
             ("comms-safe", COMMS_SAFE),
             ("baselines", BASELINES),
             ("hashing", HASHING),
+            ("tables", TABLES),
         ] {
             for (follow, collision) in shipped_worlds(name, text) {
                 assert!(matches!(follow.as_deref(), None | Some("rank")), "{name}");
@@ -851,11 +852,7 @@ mod tests {
         }
         // Not regenerated yet: these reproduce their committed results on the simulator of
         // 2026-12-15.
-        for (name, text) in [
-            ("tables", TABLES),
-            ("tables-4t", TABLES_4T),
-            ("comms", COMMS),
-        ] {
+        for (name, text) in [("tables-4t", TABLES_4T), ("comms", COMMS)] {
             for (follow, collision) in shipped_worlds(name, text) {
                 assert_eq!(follow.as_deref(), Some("keeper"), "{name}");
                 assert_eq!(collision, Some(false), "{name}");
