@@ -5,7 +5,10 @@
 //! `trajectory`: players move ≤ 5 m per decision, as in play. `_with_features` adds
 //! `Features::new` from the scene. bits18 shows the cost of a 4× larger table; bits20 and
 //! bits20_safe keepaway's table size, plain and with its collision-safe hashing (which at
-//! bits16_safe learns exactly the same).
+//! bits16_safe learns exactly the same). `_cold` runs each decision after streaming through a
+//! buffer larger than L2, as in a run, where five simulated cycles and the other takers'
+//! decisions pass between two decisions of one taker: the weights and the collision table are
+//! then out of L2, which the warm benchmarks never see.
 
 use aarl_agent::argumentation::features::Features;
 use aarl_agent::argumentation::scene::Scene;
@@ -14,12 +17,16 @@ use aarl_agent::learning::shaping::{ArgumentationShaping, Shaping, ShapingContex
 use aarl_agent::learning::state_vector;
 use aarl_agent::{Learner, LearnerConfig};
 use aarl_protocol::TakerAction;
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use std::hint::black_box;
 
 const N: usize = 3;
+
+/// Bytes streamed before each `_cold` decision: 4 MiB, more than this machine's 1 MiB of L2
+/// per core and less than its L3, where a run keeps the three takers' tables.
+const EVICT_BYTES: usize = 4 << 20;
 
 /// Independent random scenes: every decision lands on cold tiles (the worst case).
 fn random_scenes(count: usize) -> Vec<Scene> {
@@ -132,6 +139,21 @@ fn decision(c: &mut Criterion) {
         c.bench_function(&format!("{name}_with_features"), |b| {
             b.iter(|| black_box(run(true)))
         });
+        if kind == "trajectory" && bits == 16 {
+            let mut evict = vec![1u64; EVICT_BYTES / 8];
+            c.bench_function(&format!("{name}_cold"), |b| {
+                b.iter_batched(
+                    || {
+                        for x in evict.iter_mut() {
+                            *x = x.wrapping_add(1);
+                        }
+                        black_box(evict[0])
+                    },
+                    |_| black_box(run(false)),
+                    BatchSize::PerIteration,
+                )
+            });
+        }
     }
 }
 
