@@ -24,8 +24,9 @@ use std::hint::black_box;
 
 const N: usize = 3;
 
-/// Bytes streamed before each `_cold` decision: 4 MiB, more than this machine's 1 MiB of L2
-/// per core and less than its L3, where a run keeps the three takers' tables.
+/// Bytes streamed before each `_cold` decision: 4 MiB, more than the 1 MiB of L2 per core of
+/// the machine the README's figures come from and less than its 32 MiB of L3, where a run
+/// keeps the three takers' tables.
 const EVICT_BYTES: usize = 4 << 20;
 
 /// Independent random scenes: every decision lands on cold tiles (the worst case).
