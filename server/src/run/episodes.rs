@@ -182,8 +182,9 @@ impl<S: EpisodeSink> EpisodeSink for Option<S> {
 /// A cycle-by-cycle trace in the format of the reference rcssserver trace
 /// (`shared/reference/rcssserver/ta3_4v3_40x40.trace.csv.gz`): per cycle the ball's `x y vx vy`,
 /// then per player (`k1..`, `t1..`) `x y vx vy body` (degrees) and cumulative counts of the
-/// kick, dash, turn and tackle commands it issued, so `docs/fidelity/trace_metrics.py` reads
-/// our runs as it reads rcssserver's.
+/// kick, dash, turn and tackle commands the server executed, counted as rcssserver counts
+/// them ([`World::last_counted`]: a kick at a ball out of reach does not count), so
+/// `docs/fidelity/trace_metrics.py` reads our runs as it reads rcssserver's.
 #[derive(Debug)]
 pub struct TraceWriter<W: Write> {
     out: W,
@@ -229,8 +230,10 @@ impl<W: Write> EpisodeSink for TraceWriter<W> {
             b.vel.y
         )?;
         let players = world.keepers().iter().chain(world.takers());
-        for (i, (pl, cmd)) in players.zip(world.last_commands()).enumerate() {
+        let executed = world.last_commands().iter().zip(world.last_counted());
+        for (i, (pl, (cmd, &counted))) in players.zip(executed).enumerate() {
             let slot = match cmd {
+                _ if !counted => None,
                 Command::Kick { .. } => Some(0),
                 Command::Dash { .. } => Some(1),
                 Command::Turn { .. } => Some(2),
@@ -609,6 +612,57 @@ mod tests {
             }
         }
         assert_eq!(read, 6, "the six reference logs in {}", dir.display());
+    }
+
+    /// rcssserver's game log counts a kick only when the ball was kickable; so does ours.
+    #[test]
+    fn the_trace_counts_only_executed_kicks() {
+        use crate::sim::commands::Command;
+        use crate::sim::config::WorldConfig;
+        let config = WorldConfig {
+            takers: 3,
+            ..WorldConfig::default()
+        };
+        let mut world = World::new(&config, 1).unwrap();
+        let mut trace = TraceWriter::new(Vec::new(), 4, 3).unwrap();
+        let kick = Command::Kick {
+            power: 100.0,
+            dir: 0.0,
+        };
+        // Keeper 1 and taker 2 within reach of the ball, everybody else out of it, and all
+        // seven kick.
+        let reach = world.params().kickable_area();
+        let at = |x: f64, y: f64| crate::sim::geom::v2(x, y);
+        let keepers = [at(0.5, 0.0), at(1.2, 0.0), at(-5.0, 5.0), at(5.0, 5.0)];
+        let takers = [at(0.0, -1.1), at(0.0, 0.9), at(3.0, -3.0)];
+        world.set_positions(at(0.0, 0.0), &keepers, &takers);
+        let in_reach: Vec<bool> = keepers
+            .iter()
+            .chain(&takers)
+            .map(|pos| pos.norm() <= reach)
+            .collect();
+        assert_eq!(
+            in_reach,
+            [true, false, false, false, false, true, false],
+            "the scene"
+        );
+        world.step_with(&[kick; 7]);
+        trace.cycle(&world).unwrap();
+        let text = String::from_utf8(trace.out).unwrap();
+        let (header, row) = text.trim_end().split_once('\n').unwrap();
+        let fields: Vec<&str> = row.split(',').collect();
+        for (i, name) in header.split(',').enumerate() {
+            if let Some(player) = name.strip_suffix("_kicks") {
+                let p = if let Some(k) = player.strip_prefix('k') {
+                    k.parse::<usize>().unwrap() - 1
+                } else {
+                    4 + player[1..].parse::<usize>().unwrap() - 1
+                };
+                let expected = if in_reach[p] { "1" } else { "0" };
+                assert_eq!(fields[i], expected, "{name}");
+            }
+        }
+        assert_eq!(world.last_counted(), in_reach.as_slice());
     }
 
     #[test]

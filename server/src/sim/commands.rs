@@ -74,9 +74,21 @@ fn random_polar(rng: &mut Pcg64Mcg, max: f64) -> V2 {
 
 /// Applies `cmd` of player `me` at command time. Frozen players must be filtered by the
 /// caller. Random draws come from the physics stream and only when a noise term is non-zero.
-pub fn apply(cmd: Command, me: &mut Player, ball: &mut Ball, p: &Params, rng: &mut Pcg64Mcg) {
+///
+/// Returns whether rcssserver's command counter of its kind goes up (the counters of its
+/// game log and of our traces): every dash, turn and tackle, but a kick only when the ball
+/// is kickable, as `Player::kick` (src/player.cpp) raises `M_kick_count` only after its
+/// `ballKickable()` check. A kick at a ball out of reach is a command the player sent but
+/// not one the server executed.
+pub fn apply(
+    cmd: Command,
+    me: &mut Player,
+    ball: &mut Ball,
+    p: &Params,
+    rng: &mut Pcg64Mcg,
+) -> bool {
     match cmd {
-        Command::None => {}
+        Command::None => return false,
         Command::Dash { power } => {
             let power = power.clamp(p.min_power, p.max_power);
             if power.is_finite() {
@@ -98,7 +110,7 @@ pub fn apply(cmd: Command, me: &mut Player, ball: &mut Ball, p: &Params, rng: &m
             let rel = ball.pos - me.pos;
             let dist = rel.norm();
             if dist > p.kickable_area() || !power.is_finite() || !kdir.is_finite() {
-                return;
+                return false;
             }
             let power = power.clamp(p.min_power, p.max_power);
             let kdir = kdir.clamp(-180.0, 180.0).to_radians();
@@ -117,14 +129,14 @@ pub fn apply(cmd: Command, me: &mut Player, ball: &mut Ball, p: &Params, rng: &m
         Command::Tackle { arg } => {
             me.freeze = p.tackle_cycles;
             if !arg.is_finite() {
-                return;
+                return true;
             }
             let fail = tackle_fail_probability(p, me, ball.pos);
             if fail >= 1.0 {
-                return;
+                return true;
             }
             if fail > 0.0 && rng.random::<f64>() < fail {
-                return;
+                return true;
             }
             let bearing = norm_angle(dir(ball.pos - me.pos) - me.body);
             let accel = match p.tackle_model {
@@ -153,6 +165,7 @@ pub fn apply(cmd: Command, me: &mut Player, ball: &mut Ball, p: &Params, rng: &m
             ball.accel += accel + noise;
         }
     }
+    true
 }
 
 #[cfg(test)]
@@ -215,7 +228,7 @@ mod tests {
             pos: v2(-p.kickable_area(), 0.0),
             ..Ball::default()
         };
-        apply(
+        let counted = apply(
             Command::Kick {
                 power: 100.0,
                 dir: 0.0,
@@ -224,6 +237,10 @@ mod tests {
             &mut ball,
             &p,
             &mut rng,
+        );
+        assert!(
+            counted,
+            "a kick at the edge of the kickable area is executed"
         );
         assert!(
             (ball.accel.norm() - 1.35).abs() < 1e-12,
@@ -235,7 +252,7 @@ mod tests {
             pos: v2(p.kickable_area() + 0.01, 0.0),
             ..Ball::default()
         };
-        apply(
+        let counted = apply(
             Command::Kick {
                 power: 100.0,
                 dir: 0.0,
@@ -245,6 +262,7 @@ mod tests {
             &p,
             &mut rng,
         );
+        assert!(!counted, "rcssserver counts no kick of a ball out of reach");
         assert_eq!(
             ball.accel,
             V2::zeros(),

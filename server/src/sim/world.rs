@@ -69,6 +69,10 @@ pub struct World {
     pred: Predictions,
     #[serde(skip)]
     commands: [Command; MAX_KEEPERS + MAX_TAKERS],
+    /// Which of `commands` the last step executed as rcssserver counts them
+    /// ([`commands::apply`]'s answer; false for a frozen player's).
+    #[serde(skip)]
+    counted: [bool; MAX_KEEPERS + MAX_TAKERS],
     #[serde(skip, default)]
     scratch: CollisionScratchCell,
 }
@@ -125,6 +129,7 @@ impl World {
             last_end: 0,
             pred: Predictions::default(),
             commands: [Command::None; MAX_KEEPERS + MAX_TAKERS],
+            counted: [false; MAX_KEEPERS + MAX_TAKERS],
             scratch: CollisionScratchCell::default(),
         };
         // Each player's see phase: it connected at its own time.
@@ -241,6 +246,12 @@ impl World {
     /// The commands applied at the last step: keepers in id order, then takers.
     pub fn last_commands(&self) -> &[Command] {
         &self.commands[..2 * self.n() + 1]
+    }
+
+    /// For each of [`World::last_commands`], whether the server executed it as rcssserver's
+    /// command counters count (a kick at a ball out of reach is sent but not counted).
+    pub fn last_counted(&self) -> &[bool] {
+        &self.counted[..2 * self.n() + 1]
     }
 
     /// The keeper's memory of its last pass (for traces).
@@ -444,13 +455,12 @@ impl World {
             takers,
             streams,
             commands,
+            counted,
             ..
         } = self;
         let players = keepers[..nk].iter_mut().chain(takers[..n].iter_mut());
-        for (pl, &cmd) in players.zip(commands.iter()) {
-            if pl.freeze == 0 {
-                commands::apply(cmd, pl, ball, p, &mut streams.physics);
-            }
+        for ((pl, &cmd), counted) in players.zip(commands.iter()).zip(counted.iter_mut()) {
+            *counted = pl.freeze == 0 && commands::apply(cmd, pl, ball, p, &mut streams.physics);
         }
         physics::move_ball(ball, p, &mut streams.physics);
         for pl in keepers[..nk].iter_mut().chain(takers[..n].iter_mut()) {
