@@ -71,3 +71,26 @@ class Trace:
             h = self.holder(u-1)
             if h: out.append((u, h))
         return out
+
+    def duel_outcome(self, u):
+        """How the duel starting at row u ends: 'taken' (the episode ends taken within 8
+        cycles), 'esc' (the ball moves off faster than 1 m/cycle with no taker in reach within
+        6 cycles) or 'other'."""
+        e = self.epi[u]
+        if e[3] == 't' and e[1]-u <= 8:
+            return 'taken'
+        for w in range(u, min(u+6, e[1], len(self.rows)-1)):
+            if d(self.ball(w+1), self.ball(w)) > 1.0 and not self.taker_near(w+1):
+                return 'esc'
+        return 'other'
+
+    def duel_first_cycle(self, u, h):
+        """The holder h's kick in the duel's first cycle: 'fast' (the ball moves over 1 m),
+        'slow' or 'nokick', with '+tk' when a taker kicked too; 'end' if the episode ended."""
+        if u+1 >= len(self.rows) or self.epi[u+1] != self.epi[u]:
+            return 'end'
+        if self.kicked(u+1, h):
+            cat = 'fast' if d(self.ball(u+1), self.ball(u)) > 1 else 'slow'
+        else:
+            cat = 'nokick'
+        return cat + ('+tk' if any(self.kicked(u+1, x) for x in self.T) else '')

@@ -650,18 +650,18 @@ mod tests {
         trace.cycle(&world).unwrap();
         let text = String::from_utf8(trace.out).unwrap();
         let (header, row) = text.trim_end().split_once('\n').unwrap();
-        let fields: Vec<&str> = row.split(',').collect();
-        for (i, name) in header.split(',').enumerate() {
-            if let Some(player) = name.strip_suffix("_kicks") {
-                let p = if let Some(k) = player.strip_prefix('k') {
-                    k.parse::<usize>().unwrap() - 1
-                } else {
-                    4 + player[1..].parse::<usize>().unwrap() - 1
-                };
-                let expected = if in_reach[p] { "1" } else { "0" };
-                assert_eq!(fields[i], expected, "{name}");
-            }
-        }
+        // The `_kicks` columns come in player order, k1..k4 then t1..t3.
+        let kicks: Vec<&str> = header
+            .split(',')
+            .zip(row.split(','))
+            .filter(|(name, _)| name.ends_with("_kicks"))
+            .map(|(_, count)| count)
+            .collect();
+        let expected: Vec<&str> = in_reach
+            .iter()
+            .map(|&r| if r { "1" } else { "0" })
+            .collect();
+        assert_eq!(kicks, expected);
         assert_eq!(world.last_counted(), in_reach.as_slice());
     }
 

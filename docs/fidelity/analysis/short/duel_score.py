@@ -9,7 +9,7 @@ import sys, os, math, collections
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..'))
 from trace_io import Trace, d
 tr = Trace(sys.argv[1], sys.argv[2])
-K, T, epi, ball, pos = tr.K, tr.T, tr.epi, tr.ball, tr.pos
+K, T, ball, pos = tr.K, tr.T, tr.ball, tr.pos
 
 
 def angle(h, k, t):
@@ -29,18 +29,7 @@ def rule(u):
 
 tab = collections.defaultdict(collections.Counter)
 for u, h in tr.duel_starts():
-    e, out = epi[u], None
-    for w in range(u, min(u+6, e[1], len(tr.rows)-1)):
-        if d(ball(w+1), ball(w)) > 1.0 and not tr.taker_near(w+1):
-            out = out or 'esc'
-    if e[3] == 't' and e[1]-u <= 8:
-        out = 'taken'
-    if u+1 >= len(tr.rows) or epi[u+1] != e:
-        first = 'end'
-    else:
-        first = ('fast' if d(ball(u+1), ball(u)) > 1 else 'slow') if tr.kicked(u+1, h) else 'nokick'
-        first += '+tk' if any(tr.kicked(u+1, x) for x in T) else ''
-    tab[rule(u)][first, out or 'other'] += 1
+    tab[rule(u)][tr.duel_first_cycle(u, h), tr.duel_outcome(u)] += 1
 n = sum(sum(c.values()) for c in tab.values())
 for r, c in sorted(tab.items()):
     m = sum(c.values())
