@@ -4,7 +4,7 @@
 
 use aarl_server::Profile;
 use aarl_server::run::standalone::{self, StandaloneOptions};
-use aarl_server::sim::config::{FollowThrough, InterceptModel, Perception};
+use aarl_server::sim::config::{FollowThrough, InterceptModel, OwnBody, Perception, SeePhases};
 use clap::Parser;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -37,23 +37,23 @@ struct Cli {
     #[arg(long)]
     noiseless: bool,
     /// rcssserver constants: v15-takeaway or classic.
-    #[arg(long, default_value = "v15-takeaway", value_parser = parse_profile)]
+    #[arg(long, default_value = "v15-takeaway", value_parser = parse_kebab::<Profile>)]
     profile: Profile,
     /// A keeper holds while no taker is nearer than this (metres): 10 as in keepaway_orla,
     /// whose logs are the reference; 5 as in keepaway 0.6.
     #[arg(long, default_value_t = aarl_server::sim::config::HOLD_DISTANCE_ORLA)]
     hold_distance: f64,
     /// Interception skill: framework (keepaway's own, the default) or bounded (earlier runs).
-    #[arg(long, default_value = "framework", value_parser = parse_intercept)]
+    #[arg(long, default_value = "framework", value_parser = parse_kebab::<InterceptModel>)]
     intercept: InterceptModel,
     /// What the hand-coded players decide on: framework (their own world models from see and
     /// hear messages, the default) or exact (the state, as in earlier runs).
-    #[arg(long, default_value = "framework", value_parser = parse_perception)]
+    #[arg(long, default_value = "framework", value_parser = parse_kebab::<Perception>)]
     perception: Perception,
     /// How a keeper carries a multi-kick pass on: rank (keepaway's keeperWithBall: unsure
     /// holders hold, the pass re-resolved by rank every cycle; the default) or keeper (to the
     /// keeper of its first kick, as runs before 2026-12-16).
-    #[arg(long, default_value = "rank", value_parser = parse_follow_through)]
+    #[arg(long, default_value = "rank", value_parser = parse_kebab::<FollowThrough>)]
     follow_through: FollowThrough,
     /// The framework's collision check on sense_body in the hand-coded players' world models
     /// (updateAgentAndBallAfterSense): true (the default; a bare --sense-collision too) or
@@ -61,6 +61,14 @@ struct Cli {
     #[arg(long, value_name = "BOOL", default_value_t = true, num_args = 0..=1,
           default_missing_value = "true", action = clap::ArgAction::Set)]
     sense_collision: bool,
+    /// When the hand-coded players see: players (each its own of four phases, the default) or
+    /// teams (one of three phases per team, as the reference runs connected).
+    #[arg(long, default_value = "players", value_parser = parse_kebab::<SeePhases>)]
+    see_phases: SeePhases,
+    /// What a hand-coded player believes of its own body direction: exact (the default) or
+    /// dead-reckoned (from its commands between sights, as the framework's world model).
+    #[arg(long, default_value = "exact", value_parser = parse_kebab::<OwnBody>)]
+    own_body: OwnBody,
     /// Also write a cycle-by-cycle trace (the format of the reference rcssserver trace) here.
     #[arg(long)]
     trace: Option<PathBuf>,
@@ -126,36 +134,11 @@ fn serve(
     }
 }
 
-fn parse_intercept(s: &str) -> Result<InterceptModel, String> {
-    match s {
-        "bounded" => Ok(InterceptModel::Bounded),
-        "framework" => Ok(InterceptModel::Framework),
-        _ => Err(format!("unknown intercept `{s}` (bounded or framework)")),
-    }
-}
-
-fn parse_follow_through(s: &str) -> Result<FollowThrough, String> {
-    match s {
-        "keeper" => Ok(FollowThrough::Keeper),
-        "rank" => Ok(FollowThrough::Rank),
-        _ => Err(format!("unknown follow-through `{s}` (keeper or rank)")),
-    }
-}
-
-fn parse_perception(s: &str) -> Result<Perception, String> {
-    match s {
-        "exact" => Ok(Perception::Exact),
-        "framework" => Ok(Perception::Framework),
-        _ => Err(format!("unknown perception `{s}` (exact or framework)")),
-    }
-}
-
-fn parse_profile(s: &str) -> Result<Profile, String> {
-    match s {
-        "v15-takeaway" => Ok(Profile::V15Takeaway),
-        "classic" => Ok(Profile::Classic),
-        _ => Err(format!("unknown profile `{s}` (v15-takeaway or classic)")),
-    }
+/// A `[world]` choice from its name as the config file spells it (kebab-case), with serde's
+/// message naming the choices when it is none of them.
+fn parse_kebab<T: serde::de::DeserializeOwned>(s: &str) -> Result<T, String> {
+    use serde::de::IntoDeserializer;
+    T::deserialize(s.into_deserializer()).map_err(|e: serde::de::value::Error| e.to_string())
 }
 
 fn main() -> ExitCode {
@@ -210,6 +193,8 @@ fn main() -> ExitCode {
         perception: cli.perception,
         follow_through: cli.follow_through,
         sense_collision: cli.sense_collision,
+        see_phases: cli.see_phases,
+        own_body: cli.own_body,
         trace: cli.trace,
         record: cli.record,
         episode_timeout: cli.timeout,

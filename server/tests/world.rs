@@ -110,6 +110,8 @@ fn standalone_csv(seed: u64, dir: &std::path::Path) -> Vec<u8> {
         perception: aarl_server::sim::config::Perception::Framework,
         follow_through: aarl_server::sim::config::FollowThrough::Rank,
         sense_collision: true,
+        see_phases: aarl_server::sim::config::SeePhases::Players,
+        own_body: aarl_server::sim::config::OwnBody::Exact,
         trace: Some(dir.join("trace.csv")),
         episode_timeout: None,
         record: None,

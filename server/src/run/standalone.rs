@@ -4,7 +4,8 @@
 use crate::run::episodes::{Summary, write_json_atomic};
 use crate::run::serve::{ServeError, ServeSetup, serve_session};
 use crate::sim::config::{
-    FollowThrough, InterceptModel, ObservationMode, Perception, TakerControl, WorldConfig,
+    FollowThrough, InterceptModel, ObservationMode, OwnBody, Perception, SeePhases, TakerControl,
+    WorldConfig,
 };
 use crate::sim::params::Profile;
 use std::path::{Path, PathBuf};
@@ -26,6 +27,8 @@ pub struct StandaloneOptions {
     pub perception: Perception,
     pub follow_through: FollowThrough,
     pub sense_collision: bool,
+    pub see_phases: SeePhases,
+    pub own_body: OwnBody,
     pub episode_timeout: Option<u64>,
     /// Write a cycle-by-cycle trace here (the reference trace's format).
     pub trace: Option<PathBuf>,
@@ -46,6 +49,8 @@ impl StandaloneOptions {
             perception: self.perception,
             follow_through: self.follow_through,
             sense_collision: self.sense_collision,
+            see_phases: self.see_phases,
+            own_body: self.own_body,
             episode_timeout: self.episode_timeout,
             taker_control: TakerControl::Keepaway,
             observation: ObservationMode::Exact,

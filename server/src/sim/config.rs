@@ -64,6 +64,10 @@ pub struct WorldConfig {
     /// [`FollowThrough::Rank`]: each alone moves the episodes away from rcssserver's, together
     /// towards them, docs/fidelity.md); false reproduces earlier runs.
     pub sense_collision: bool,
+    /// Which cycles each hand-coded player's `see` messages arrive in (see [`SeePhases`]).
+    pub see_phases: SeePhases,
+    /// What a hand-coded player believes of its own body direction (see [`OwnBody`]).
+    pub own_body: OwnBody,
     /// Optional episode time limit in cycles (off in the server).
     pub episode_timeout: Option<u64>,
     pub taker_control: TakerControl,
@@ -115,6 +119,46 @@ pub enum FollowThrough {
     Rank,
 }
 
+/// When the hand-coded players' sights come: each player sees on every 4th of rcssserver's
+/// 37.5 ms visual ticks, counted from when it connected ([`crate::sim::perception::WorldModel::sees`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SeePhases {
+    /// Each player its own of the four tick phases, drawn once per run, the late one
+    /// (sights at 40 and 190 ms: one fresh sight in three cycles) included. The default,
+    /// which every committed result was made with.
+    #[default]
+    Players,
+    /// As the reference runs connected: rcssserver reads a client's `(init)` only while it
+    /// waits for `(done)` after a `think` (`Stadium::doSendThink`), after that pass's visuals
+    /// (`SyncTimer::run`), so a counter can start only at 80, 180 or 280 ms and the late phase
+    /// never occurs; and keepaway_orla's `handcrafted.sh` starts each team's players in one
+    /// loop without pauses, so a team connects in one `think` and shares its phase (the
+    /// reference trace: the four keepers react to a reset alike by the cycle's place in the
+    /// 300 ms period, the three takers alike one cycle apart from them). One of the three
+    /// phases per team, drawn once per run.
+    Teams,
+}
+
+/// What a hand-coded player believes its body direction is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OwnBody {
+    /// The true direction every cycle. The default, which every committed result was made
+    /// with.
+    #[default]
+    Exact,
+    /// The framework's world model (tjpalmer/keepaway `WorldModelUpdate.cc`,
+    /// `updateAfterSenseMessage` with `predictStateAfterCommand`): the direction comes from a
+    /// sight and in between follows my commands without their noise, so after a turn in a
+    /// cycle without a sight I believe I turned exactly as commanded (rcssserver turns by
+    /// `1 + drand(-0.1, 0.1)` of it), and my kicks and dashes go off by the difference. The
+    /// reference trace shows it: after a reset, a player that saw the field in the reset
+    /// cycle but not the next dashes at its second decision in 98-100 % of episodes (it
+    /// believes its turn was exact), with `exact` in about 80 %.
+    DeadReckoned,
+}
+
 /// The keeper hold threshold of keepaway_orla (the default; keepaway 0.6 holds at 5 m).
 pub const HOLD_DISTANCE_ORLA: f64 = 10.0;
 
@@ -130,6 +174,8 @@ impl Default for WorldConfig {
             perception: Perception::default(),
             follow_through: FollowThrough::default(),
             sense_collision: true,
+            see_phases: SeePhases::default(),
+            own_body: OwnBody::default(),
             episode_timeout: None,
             taker_control: TakerControl::Learning,
             observation: ObservationMode::Exact,
@@ -201,6 +247,12 @@ mod tests {
             toml::from_str("follow_through = \"keeper\"\nsense_collision = false").unwrap();
         assert_eq!(c.follow_through, FollowThrough::Keeper);
         assert!(!c.sense_collision);
+        assert_eq!(c.see_phases, SeePhases::Players);
+        assert_eq!(c.own_body, OwnBody::Exact);
+        let c: WorldConfig =
+            toml::from_str("see_phases = \"teams\"\nown_body = \"dead-reckoned\"").unwrap();
+        assert_eq!(c.see_phases, SeePhases::Teams);
+        assert_eq!(c.own_body, OwnBody::DeadReckoned);
         let err = toml::from_str::<WorldConfig>("follow_through = \"id\"").unwrap_err();
         assert!(err.to_string().contains("follow_through"), "{err}");
     }

@@ -55,7 +55,7 @@
 
 use crate::sim::commands::Command;
 use crate::sim::commands::kick_rate_for;
-use crate::sim::geom::{V2, dir, norm_angle, polar};
+use crate::sim::geom::{V2, dir, norm_angle, polar, rotate};
 use crate::sim::observe::{quantize_point, quantize_velocity};
 use crate::sim::params::Params;
 use crate::sim::physics::{Ball, Player};
@@ -181,6 +181,10 @@ pub struct WorldModel {
     /// check on the next `sense_body` (`updateAgentAndBallAfterSense`).
     #[serde(default)]
     pub expected: Option<(V2, V2)>,
+    /// My body direction as my last command should have left it (noiseless), believed until
+    /// my next sight.
+    #[serde(default)]
+    pub body_after: Option<f64>,
 }
 
 impl WorldModel {
@@ -192,6 +196,7 @@ impl WorldModel {
             phase: phase % 4,
             neck: 0.0,
             expected: None,
+            body_after: None,
         }
     }
 
@@ -257,10 +262,17 @@ impl WorldModel {
         if let Some(expected) = self.expected.take() {
             self.sense_collision(p, me, expected, &self_pl, cycle);
         }
+        // With `[world] own_body = "dead-reckoned"` ([`WorldModel::steered`]), my body direction
+        // between sights is the one my last command should have given me, and the velocity
+        // `sense_body` reports relative to my neck turns with it.
+        let body = match self.body_after.take() {
+            Some(b) if !self.sees(cycle) => b,
+            _ => self_pl.body,
+        };
         let own = Belief {
             pos: self_pl.pos,
-            vel: self_pl.vel,
-            body: self_pl.body,
+            vel: rotate(self_pl.vel, body - self_pl.body),
+            body,
             seen: c,
             vel_seen: c,
             known: true,
@@ -321,6 +333,12 @@ impl WorldModel {
             self.ball.pos = pos + polar(0.2, dir(self.ball.pos - pos));
             self.ball.vel *= -0.1;
         }
+    }
+
+    /// My body direction after this cycle's command as I believe it (the turn without its
+    /// noise), for the next cycle when no sight comes (`[world] own_body = "dead-reckoned"`).
+    pub fn steered(&mut self, p: &Params, me: &Player, cmd: Command) {
+        self.body_after = Some(skills::after(p, me, cmd).body);
     }
 
     /// What my command of this cycle should do to me, for the next cycle's collision check
@@ -1036,6 +1054,38 @@ mod tests {
         ));
         assert!(close(run(v2(0.36, 0.0), true), rolled));
         assert!(close(run(v2(-0.03, 0.0), false), rolled));
+    }
+
+    /// `[world] own_body = "dead-reckoned"`: after a turn, a cycle without a sight keeps the
+    /// body the command should have given (no noise), and the sensed velocity turns with it; a
+    /// sight puts the true body back.
+    #[test]
+    fn a_dead_reckoned_body_follows_my_commands_until_a_sight() {
+        let p = Params::v15().noiseless();
+        let before = Player::default();
+        let turn = Command::Turn { moment: 60.0 };
+        let believed = skills::after(&p, &before, turn).body;
+        let truth = [Player {
+            body: 0.9 * believed,
+            vel: v2(0.1, 0.0),
+            ..Player::default()
+        }];
+        let ball = Ball::default();
+        let mut rng = Pcg64Mcg::seed_from_u64(1);
+        // Phase 1 has no sight at cycle 1 and one at cycle 2.
+        let mut m = WorldModel::new(1);
+        m.steered(&p, &before, turn);
+        m.update(&p, Me::Keeper(0), (&ball, &truth, &[]), 1, &mut rng);
+        assert!((m.keepers[0].body - believed).abs() < 1e-12);
+        let sensed = rotate(v2(0.1, 0.0), 0.1 * believed);
+        assert!((m.keepers[0].vel - sensed).norm() < 1e-12);
+        m.steered(&p, &truth[0], turn);
+        m.update(&p, Me::Keeper(0), (&ball, &truth, &[]), 2, &mut rng);
+        assert_eq!(m.keepers[0].body, truth[0].body);
+        // Without `steered` (own_body = "exact") the body is always the true one.
+        let mut exact = WorldModel::new(1);
+        exact.update(&p, Me::Keeper(0), (&ball, &truth, &[]), 1, &mut rng);
+        assert_eq!(exact.keepers[0].body, truth[0].body);
     }
 
     /// `WMBallInfo::process`: a player that saw the ball lately, or has it within 3 m, does

@@ -6,8 +6,8 @@
 
 use crate::sim::commands::{self, Command};
 use crate::sim::config::{
-    ActionError, ConfigError, InterceptModel, ObservationMode, Perception, TakerControl,
-    WorldConfig,
+    ActionError, ConfigError, InterceptModel, ObservationMode, OwnBody, Perception, SeePhases,
+    TakerControl, WorldConfig,
 };
 use crate::sim::geom::V2;
 use crate::sim::keepers::{self, KeeperMemory, KeeperView};
@@ -132,12 +132,29 @@ impl World {
             counted: [false; MAX_KEEPERS + MAX_TAKERS],
             scratch: CollisionScratchCell::default(),
         };
-        // Each player's see phase: it connected at its own time.
-        for m in world.models.iter_mut() {
-            *m = WorldModel::new(world.streams.perception.random_range(0..4u8));
-        }
+        world.draw_see_phases();
         world.reset();
         Ok(world)
+    }
+
+    /// Each hand-coded player's `see` phase ([`SeePhases`]): when it connected, drawn once.
+    fn draw_see_phases(&mut self) {
+        let nk = self.n() + 1;
+        let rng = &mut self.streams.perception;
+        match self.config.see_phases {
+            SeePhases::Players => {
+                for m in self.models.iter_mut() {
+                    *m = WorldModel::new(rng.random_range(0..4u8));
+                }
+            }
+            SeePhases::Teams => {
+                let keepers = rng.random_range(1..4u8);
+                let takers = rng.random_range(1..4u8);
+                for (i, m) in self.models.iter_mut().enumerate() {
+                    *m = WorldModel::new(if i < nk { keepers } else { takers });
+                }
+            }
+        }
     }
 
     pub fn config(&self) -> &WorldConfig {
@@ -397,6 +414,9 @@ impl World {
             if let Command::Kick { power, dir } = cmd {
                 m.kicked(p, &me_pl, &b, power, dir);
             }
+            if config.own_body == OwnBody::DeadReckoned {
+                m.steered(p, &me_pl, cmd);
+            }
             m.turn_neck(p, &me_pl, cmd, look);
             if config.sense_collision {
                 m.commanded(p, &me_pl, cmd);
@@ -634,5 +654,42 @@ fn taker_view<'b>(
         pred,
         intercept: config.intercept,
         cycle,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn phases(see_phases: SeePhases, seed: u64) -> Vec<u8> {
+        let config = WorldConfig {
+            takers: 3,
+            taker_control: TakerControl::Keepaway,
+            see_phases,
+            ..WorldConfig::default()
+        };
+        let world = World::new(&config, seed).unwrap();
+        world.models[..7].iter().map(|m| m.phase).collect()
+    }
+
+    /// `[world] see_phases = "teams"`: the four keepers share one phase and the three takers
+    /// one, each of the three a `think` can start, never the late one; `players` draws each
+    /// player's own of four.
+    #[test]
+    fn teams_share_a_see_phase_and_never_the_late_one() {
+        let mut seen = [[false; 4]; 2];
+        for seed in 0..60 {
+            let ph = phases(SeePhases::Teams, seed);
+            assert!(ph[..4].iter().all(|&x| x == ph[0]), "{ph:?}");
+            assert!(ph[4..].iter().all(|&x| x == ph[4]), "{ph:?}");
+            seen[0][usize::from(ph[0])] = true;
+            seen[1][usize::from(ph[4])] = true;
+        }
+        assert_eq!(seen, [[false, true, true, true]; 2]);
+        let players: Vec<u8> = (0..20)
+            .flat_map(|s| phases(SeePhases::Players, s))
+            .collect();
+        assert!(players.contains(&0));
+        assert!(players.windows(2).any(|w| w[0] != w[1]));
     }
 }
