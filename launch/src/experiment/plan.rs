@@ -845,17 +845,12 @@ mod tests {
             ("hashing", HASHING),
             ("tables", TABLES),
             ("tables-4t", TABLES_4T),
+            ("comms", COMMS),
         ] {
             for (follow, collision) in shipped_worlds(name, text) {
                 assert!(matches!(follow.as_deref(), None | Some("rank")), "{name}");
                 assert!(matches!(collision, None | Some(true)), "{name}");
             }
-        }
-        // Not regenerated yet: it reproduces its committed result on the simulator of
-        // 2026-12-15.
-        for (follow, collision) in shipped_worlds("comms", COMMS) {
-            assert_eq!(follow.as_deref(), Some("keeper"), "comms");
-            assert_eq!(collision, Some(false), "comms");
         }
     }
 
