@@ -265,13 +265,13 @@ impl WorldModel {
         // With `[world] own_body = "dead-reckoned"` ([`WorldModel::steered`]), my body direction
         // between sights is the one my last command should have given me, and the velocity
         // `sense_body` reports relative to my neck turns with it.
-        let body = match self.body_after.take() {
-            Some(b) if !self.sees(cycle) => b,
-            _ => self_pl.body,
+        let (body, vel) = match self.body_after.take() {
+            Some(b) if !self.sees(cycle) => (b, rotate(self_pl.vel, b - self_pl.body)),
+            _ => (self_pl.body, self_pl.vel),
         };
         let own = Belief {
             pos: self_pl.pos,
-            vel: rotate(self_pl.vel, body - self_pl.body),
+            vel,
             body,
             seen: c,
             vel_seen: c,
