@@ -4,7 +4,9 @@
 
 use aarl_server::Profile;
 use aarl_server::run::standalone::{self, StandaloneOptions};
-use aarl_server::sim::config::{FollowThrough, InterceptModel, OwnBody, Perception, SeePhases};
+use aarl_server::sim::config::{
+    FollowThrough, InterceptModel, OwnBody, Perception, PlayerQueries, SeePhases,
+};
 use clap::Parser;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -69,6 +71,10 @@ struct Cli {
     /// dead-reckoned (from its commands between sights, as the framework's world model).
     #[arg(long, default_value = "exact", value_parser = parse_kebab::<OwnBody>)]
     own_body: OwnBody,
+    /// Which beliefs a hand-coded player's questions about the others read: every-belief (the
+    /// default) or confident (confidence 0.88 or more, as the framework's player queries).
+    #[arg(long, default_value = "every-belief", value_parser = parse_kebab::<PlayerQueries>)]
+    player_queries: PlayerQueries,
     /// Also write a cycle-by-cycle trace (the format of the reference rcssserver trace) here.
     #[arg(long)]
     trace: Option<PathBuf>,
@@ -195,6 +201,7 @@ fn main() -> ExitCode {
         sense_collision: cli.sense_collision,
         see_phases: cli.see_phases,
         own_body: cli.own_body,
+        player_queries: cli.player_queries,
         trace: cli.trace,
         record: cli.record,
         episode_timeout: cli.timeout,

@@ -112,6 +112,7 @@ fn standalone_csv(seed: u64, dir: &std::path::Path) -> Vec<u8> {
         sense_collision: true,
         see_phases: aarl_server::sim::config::SeePhases::Players,
         own_body: aarl_server::sim::config::OwnBody::Exact,
+        player_queries: aarl_server::sim::config::PlayerQueries::EveryBelief,
         trace: Some(dir.join("trace.csv")),
         episode_timeout: None,
         record: None,

@@ -4,8 +4,8 @@
 use crate::run::episodes::{Summary, write_json_atomic};
 use crate::run::serve::{ServeError, ServeSetup, serve_session};
 use crate::sim::config::{
-    FollowThrough, InterceptModel, ObservationMode, OwnBody, Perception, SeePhases, TakerControl,
-    WorldConfig,
+    FollowThrough, InterceptModel, ObservationMode, OwnBody, Perception, PlayerQueries, SeePhases,
+    TakerControl, WorldConfig,
 };
 use crate::sim::params::Profile;
 use std::path::{Path, PathBuf};
@@ -29,6 +29,7 @@ pub struct StandaloneOptions {
     pub sense_collision: bool,
     pub see_phases: SeePhases,
     pub own_body: OwnBody,
+    pub player_queries: PlayerQueries,
     pub episode_timeout: Option<u64>,
     /// Write a cycle-by-cycle trace here (the reference trace's format).
     pub trace: Option<PathBuf>,
@@ -51,6 +52,7 @@ impl StandaloneOptions {
             sense_collision: self.sense_collision,
             see_phases: self.see_phases,
             own_body: self.own_body,
+            player_queries: self.player_queries,
             episode_timeout: self.episode_timeout,
             taker_control: TakerControl::Keepaway,
             observation: ObservationMode::Exact,

@@ -68,6 +68,9 @@ pub struct WorldConfig {
     pub see_phases: SeePhases,
     /// What a hand-coded player believes of its own body direction (see [`OwnBody`]).
     pub own_body: OwnBody,
+    /// Which beliefs a hand-coded player's questions about the others read (see
+    /// [`PlayerQueries`]).
+    pub player_queries: PlayerQueries,
     /// Optional episode time limit in cycles (off in the server).
     pub episode_timeout: Option<u64>,
     pub taker_control: TakerControl,
@@ -159,6 +162,27 @@ pub enum OwnBody {
     DeadReckoned,
 }
 
+/// Which of its beliefs a hand-coded player's questions about the other players read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlayerQueries {
+    /// Every belief, however old (the framework's confidence threshold only in the holder's
+    /// state variables). The default, which every committed result was made with.
+    #[default]
+    EveryBelief,
+    /// As the framework asks them: every iteration over players (tjpalmer/keepaway
+    /// `WorldModel.cc` `iterateObjectNext`, called by `getClosestInSetTo`,
+    /// `getNrInSetInCone`, `getNrInSetInCircle` and `createInterceptFeatures` in
+    /// `WorldModelHighLevel.cc`, and by `congestion` in `WorldModelKeepaway.cc`) skips a
+    /// player whose confidence is under `player_conf_thr` 0.88, i.e. not seen or heard for
+    /// 12 cycles or wiped at a reset; and `sortClosestTo` fails, leaving the takers in
+    /// number order for `KeepawayPlayer::taker`'s ranks, when any of them is. So the fastest
+    /// keeper, the get-open cones and congestion, `holdBall`'s, `kickTo`'s and
+    /// `interceptClose`'s nearest opponent, the marker's cones and the takers' closest to the
+    /// ball are over the confident beliefs only.
+    Confident,
+}
+
 /// The keeper hold threshold of keepaway_orla (the default; keepaway 0.6 holds at 5 m).
 pub const HOLD_DISTANCE_ORLA: f64 = 10.0;
 
@@ -176,6 +200,7 @@ impl Default for WorldConfig {
             sense_collision: true,
             see_phases: SeePhases::default(),
             own_body: OwnBody::default(),
+            player_queries: PlayerQueries::default(),
             episode_timeout: None,
             taker_control: TakerControl::Learning,
             observation: ObservationMode::Exact,
@@ -253,6 +278,12 @@ mod tests {
             toml::from_str("see_phases = \"teams\"\nown_body = \"dead-reckoned\"").unwrap();
         assert_eq!(c.see_phases, SeePhases::Teams);
         assert_eq!(c.own_body, OwnBody::DeadReckoned);
+        assert_eq!(
+            WorldConfig::default().player_queries,
+            PlayerQueries::EveryBelief
+        );
+        let c: WorldConfig = toml::from_str("player_queries = \"confident\"").unwrap();
+        assert_eq!(c.player_queries, PlayerQueries::Confident);
         let err = toml::from_str::<WorldConfig>("follow_through = \"id\"").unwrap_err();
         assert!(err.to_string().contains("follow_through"), "{err}");
     }

@@ -53,6 +53,9 @@ pub struct KeeperView<'a> {
     /// keeper state variables; if not, a keeper with the ball holds (`keeperWithBall`'s
     /// "clueless" case). Always true with exact perception.
     pub sure: bool,
+    /// Which teammates the get-open congestion counts (`[world] player_queries`; all but
+    /// with `"confident"`, where `takers` holds only the confident takers too).
+    pub known: [bool; MAX_KEEPERS],
 }
 
 /// The hand-coded hold-or-pass choice: `None` to hold, `Some(i)` to pass to the i-th closest
@@ -173,6 +176,9 @@ fn get_open(v: &KeeperView<'_>, k: usize) -> Command {
             }
             let (mut congestion, mut mine) = (0.0, 0.0);
             for (other, pl) in v.keepers.iter().enumerate() {
+                if !v.known[other] {
+                    continue;
+                }
                 let term = inv(pl, point);
                 if other == k {
                     mine = term;
@@ -220,6 +226,7 @@ mod tests {
             follow_through: FollowThrough::Keeper,
             cycle: 10,
             sure: true,
+            known: [true; MAX_KEEPERS],
         }
     }
 

@@ -127,6 +127,36 @@ impl Belief {
     }
 }
 
+/// Which players a model knows well enough to count them in a question about the others
+/// (`[world] player_queries = "confident"`): confidence at least [`PLAYER_CONF`], as
+/// `iterateObjectNext` asks (tjpalmer/keepaway `WorldModel.cc`). My own entry is always
+/// confident (updated on every `sense_body`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Confident {
+    pub keepers: [bool; MAX_KEEPERS],
+    pub takers: [bool; MAX_TAKERS],
+}
+
+impl Confident {
+    /// Every player: exact perception, or `player_queries = "every-belief"`.
+    pub const ALL: Confident = Confident {
+        keepers: [true; MAX_KEEPERS],
+        takers: [true; MAX_TAKERS],
+    };
+}
+
+/// The players of `all` whose flag in `known` is set, in id order (the order the framework
+/// iterates keeps its tie rules), with their count.
+pub fn confident_only<const N: usize>(all: &[Player], known: &[bool; N]) -> ([Player; N], usize) {
+    let mut out = [Player::default(); N];
+    let mut n = 0;
+    for (pl, _) in all.iter().zip(known).filter(|(_, k)| **k) {
+        out[n] = *pl;
+        n += 1;
+    }
+    (out, n)
+}
+
 /// Where a framework player turns its neck with its command.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Look {
@@ -768,6 +798,15 @@ impl WorldModel {
         (ball, keepers, takers)
     }
 
+    /// Which players this model knows well enough for the framework's player queries.
+    pub fn confident(&self, cycle: u64) -> Confident {
+        let ok = |b: &Belief| b.confidence(cycle) >= PLAYER_CONF;
+        Confident {
+            keepers: self.keepers.map(|b| ok(&b)),
+            takers: self.takers.map(|b| ok(&b)),
+        }
+    }
+
     /// Whether every player of the first `n + 1` keepers and `n` takers is known well enough
     /// for `sortClosestTo` (else `keeperStateVars` fails and the holder just holds).
     pub fn all_players_confident(&self, n: usize, cycle: u64) -> bool {
@@ -955,6 +994,33 @@ mod tests {
         assert_eq!(b.confidence(10), 1.0);
         assert!((b.confidence(22) - 0.88).abs() < 1e-12);
         assert_eq!(Belief::default().confidence(5), 0.0);
+    }
+
+    /// `player_queries = "confident"`: an entry not seen for more than 12 cycles (or wiped)
+    /// drops out of the questions, my own never; the confident ones keep their id order.
+    #[test]
+    fn confident_entries_are_those_seen_in_the_last_twelve_cycles() {
+        let mut m = WorldModel::new(1);
+        let at = |x: f64, seen: i64| Belief {
+            pos: v2(x, 0.0),
+            seen,
+            vel_seen: seen,
+            ..Belief::default()
+        };
+        m.keepers[0] = at(0.0, 100);
+        m.keepers[1] = at(1.0, 89);
+        m.keepers[2] = at(2.0, 87);
+        m.takers[0] = at(3.0, 50);
+        m.takers[1] = at(4.0, 95);
+        let known = m.confident(100);
+        assert_eq!(known.keepers[..3], [true, true, false]);
+        assert_eq!(known.takers[..2], [false, true]);
+        let ks = m.picture(2).1;
+        let (only, n) = confident_only(&ks[..3], &known.keepers);
+        assert_eq!(n, 2);
+        assert_eq!((only[0].pos.x, only[1].pos.x), (0.0, 1.0));
+        m.wipe();
+        assert!(m.confident(100).keepers.iter().all(|&k| !k));
     }
 
     #[test]

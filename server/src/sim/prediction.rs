@@ -225,6 +225,21 @@ impl Predictions {
         takers: &[Player],
         taker_cycles: bool,
     ) {
+        self.update_known(p, ball, keepers, takers, taker_cycles, &[true; MAX_KEEPERS]);
+    }
+
+    /// [`Predictions::update_with`] with the fastest keeper chosen among the keepers whose
+    /// `known` flag is set (`createInterceptFeatures` iterates only confident players; `[world]
+    /// player_queries = "confident"`). The deciding keeper is always among them.
+    pub fn update_known(
+        &mut self,
+        p: &Params,
+        ball: &Ball,
+        keepers: &[Player],
+        takers: &[Player],
+        taker_cycles: bool,
+        known: &[bool; MAX_KEEPERS],
+    ) {
         self.ball_pos[0] = ball.pos;
         self.ball_vel[0] = ball.vel;
         for i in 1..=HORIZON {
@@ -243,8 +258,13 @@ impl Predictions {
         // further than the best so far. Ties go to the highest id: the framework's
         // `getFastestInSetTo` visits players from the highest number down and keeps the first
         // strictly faster one (`iterateObjectStart` runs backwards by default).
-        let (mut fastest, mut best) = (0, UNREACHABLE);
+        let first_known = known[..keepers.len()].iter().position(|&k| k).unwrap_or(0);
+        let (mut fastest, mut best) = (first_known, UNREACHABLE);
         for &k in &self.keepers_by_ball[..keepers.len()] {
+            if !known[k] {
+                self.keeper_cycles[k] = UNREACHABLE;
+                continue;
+            }
             let cap = if best == UNREACHABLE {
                 HORIZON
             } else {
@@ -269,6 +289,30 @@ impl Predictions {
 mod tests {
     use super::*;
     use crate::sim::geom::v2;
+
+    /// The fastest keeper is chosen among the known ones (`createInterceptFeatures` skips
+    /// unconfident players).
+    #[test]
+    fn an_unknown_keeper_is_never_the_fastest() {
+        let p = Params::v15().noiseless();
+        let ball = Ball {
+            pos: v2(1.0, 0.0),
+            ..Ball::default()
+        };
+        let keepers = [
+            Player::at(10.0, 0.0),
+            Player::at(1.5, 0.0),
+            Player::at(5.0, 0.0),
+        ];
+        let mut pred = Predictions::default();
+        pred.update(&p, &ball, &keepers, &[]);
+        assert_eq!(pred.fastest_keeper, 1);
+        let mut known = [true; MAX_KEEPERS];
+        known[1] = false;
+        pred.update_known(&p, &ball, &keepers, &[], true, &known);
+        assert_eq!(pred.fastest_keeper, 2);
+        assert_eq!(pred.keeper_cycles[1], UNREACHABLE);
+    }
 
     #[test]
     fn a_stationary_ball_ahead_is_reached_by_dashing() {

@@ -9,6 +9,7 @@ use crate::sim::perception::Look;
 use crate::sim::physics::{Ball, Player};
 use crate::sim::prediction::{CONE_WIDTH, Predictions};
 use crate::sim::skills;
+use aarl_protocol::MAX_TAKERS;
 use serde::{Deserialize, Serialize};
 
 /// The point a holding taker turns its body to: the goal it attacks, seen in its own
@@ -25,6 +26,9 @@ pub struct TakerView<'a> {
     pub pred: &'a Predictions,
     pub intercept: InterceptModel,
     pub cycle: u64,
+    /// Which teammates the taker's questions count (`[world] player_queries`; all but with
+    /// `"confident"`, where `keepers` holds only the confident keepers too).
+    pub known: [bool; MAX_TAKERS],
 }
 
 /// Takers play on the right, so the framework's 0° in their (mirrored) frame is global 180°.
@@ -42,7 +46,37 @@ pub enum Macro {
 /// Whether taker `t` has the ball kickable and is the closest taker to it: then it keeps
 /// the ball with `holdBall(0.3)` instead of following its policy.
 fn holds(v: &TakerView<'_>, t: usize) -> bool {
-    (v.ball.pos - v.takers[t].pos).norm() < v.p.kickable_area() && v.pred.takers_by_ball[0] == t
+    (v.ball.pos - v.takers[t].pos).norm() < v.p.kickable_area() && closest_taker(v) == t
+}
+
+fn all_known(v: &TakerView<'_>) -> bool {
+    v.known[..v.takers.len()].iter().all(|&k| k)
+}
+
+/// The taker closest to the ball among those I know (`getClosestInSetTo(TEAMMATES, BALL)`
+/// over the confident ones; I am always among them).
+fn closest_taker(v: &TakerView<'_>) -> usize {
+    if all_known(v) {
+        return v.pred.takers_by_ball[0];
+    }
+    let mut best = (0, f64::INFINITY);
+    for (t, pl) in v.takers.iter().enumerate().filter(|&(t, _)| v.known[t]) {
+        let d = (pl.pos - v.ball.pos).norm_squared();
+        if d < best.1 {
+            best = (t, d);
+        }
+    }
+    best.0
+}
+
+/// The takers' ranks by distance to the ball for the marking rule: `sortClosestTo` sorts
+/// them only when it knows every one of them, and otherwise leaves them in number order.
+fn ranked(v: &TakerView<'_>) -> [usize; MAX_TAKERS] {
+    if all_known(v) {
+        v.pred.takers_by_ball
+    } else {
+        std::array::from_fn(|t| t)
+    }
 }
 
 fn hold(v: &TakerView<'_>, t: usize) -> Command {
@@ -60,7 +94,8 @@ pub fn most_open_keeper(v: &TakerView<'_>, with_ball: usize) -> usize {
         let n = v
             .takers
             .iter()
-            .filter(|t| in_cone(CONE_WIDTH, from, keeper.pos, t.pos))
+            .zip(&v.known)
+            .filter(|&(t, &known)| known && in_cone(CONE_WIDTH, from, keeper.pos, t.pos))
             .count();
         if n < best.1 {
             best = (k, n);
@@ -83,7 +118,8 @@ pub fn keepaway(
         return (hold(v, t), Look::Keep);
     }
     let n = v.takers.len();
-    if n > 2 && v.pred.takers_by_ball[0] != t && v.pred.takers_by_ball[1] != t {
+    let ranks = ranked(v);
+    if n > 2 && ranks[0] != t && ranks[1] != t {
         let k = most_open_keeper(v, v.pred.fastest_keeper);
         return (
             skills::mark(p, me, v.keepers[k].pos, v.ball.pos),
@@ -97,7 +133,7 @@ pub fn keepaway(
         .iter()
         .map(|k| (k.pos - v.ball.pos).norm())
         .fold(f64::INFINITY, f64::min);
-    let other = v.pred.takers_by_ball[0];
+    let other = closest_taker(v);
     let other_dist = (v.takers[other].pos - v.ball.pos).norm();
     if other != t && other_dist < ka && other_dist <= closest_keeper {
         let turn = skills::turn_body_to_point(p, me, v.pred.ball_at(1), 1);
@@ -153,6 +189,63 @@ mod tests {
     use super::*;
     use crate::sim::geom::v2;
 
+    /// With `player_queries = "confident"`, a taker that does not know a teammate leaves the
+    /// takers in number order (`sortClosestTo` fails): the third taker chases although it is
+    /// among the two closest, and the unknown teammate does not count as the one who has
+    /// the ball.
+    #[test]
+    fn a_taker_unsure_of_a_teammate_ranks_the_takers_by_number() {
+        let p = Params::v15().noiseless();
+        let ball = Ball {
+            pos: v2(0.0, 0.0),
+            ..Ball::default()
+        };
+        let keepers = [
+            Player::at(-10.0, -10.0),
+            Player::at(10.0, -10.0),
+            Player::at(-10.0, 10.0),
+            Player::at(10.0, 10.0),
+        ];
+        // Taker 0 has the ball at its feet; takers 1 far, 2 near.
+        let takers = [
+            Player::at(0.5, 0.0),
+            Player::at(-15.0, 15.0),
+            Player::at(3.0, 0.0),
+        ];
+        let mut pred = Predictions::default();
+        pred.update(&p, &ball, &keepers, &takers);
+        let all = TakerView {
+            p: &p,
+            ball: &ball,
+            keepers: &keepers,
+            takers: &takers,
+            pred: &pred,
+            intercept: InterceptModel::Framework,
+            cycle: 0,
+            known: [true; MAX_TAKERS],
+        };
+        let mut memory = skills::InterceptMemory::default();
+        // Knowing everyone: taker 0 has it, so taker 2 (second closest) just faces the ball,
+        // and taker 1 (third) marks.
+        let face = skills::turn_body_to_point(&p, &takers[2], pred.ball_at(1), 1);
+        assert_eq!(keepaway(&all, 2, &mut memory).0, face);
+        assert!(matches!(keepaway(&all, 1, &mut memory).1, Look::At(_)));
+        let k = most_open_keeper(&all, pred.fastest_keeper);
+        let mark = skills::mark(&p, &takers[1], keepers[k].pos, ball.pos);
+        assert_eq!(keepaway(&all, 1, &mut memory).0, mark);
+        // Taker 2 does not know taker 0: ranks by number (0, 1, 2), so taker 2 is third and
+        // marks; taker 1 (second by number) does not mark.
+        let mut known = [true; MAX_TAKERS];
+        known[0] = false;
+        let unsure = TakerView { known, ..all };
+        let k = most_open_keeper(&unsure, pred.fastest_keeper);
+        let mark = skills::mark(&p, &takers[2], keepers[k].pos, ball.pos);
+        assert_eq!(keepaway(&unsure, 2, &mut memory).0, mark);
+        assert_ne!(keepaway(&unsure, 1, &mut memory).0, mark);
+        // And the closest taker I know is then taker 2 itself.
+        assert_eq!(closest_taker(&unsure), 2);
+    }
+
     #[test]
     fn the_third_taker_marks_and_the_two_closest_chase() {
         let p = Params::v15().noiseless();
@@ -182,6 +275,7 @@ mod tests {
             pred: &pred,
             intercept: InterceptModel::Bounded,
             cycle: 0,
+            known: [true; MAX_TAKERS],
         };
         let mut memory = skills::InterceptMemory::default();
         assert_eq!(pred.fastest_keeper, 0);

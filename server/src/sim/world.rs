@@ -6,8 +6,8 @@
 
 use crate::sim::commands::{self, Command};
 use crate::sim::config::{
-    ActionError, ConfigError, InterceptModel, ObservationMode, OwnBody, Perception, SeePhases,
-    TakerControl, WorldConfig,
+    ActionError, ConfigError, InterceptModel, ObservationMode, OwnBody, Perception, PlayerQueries,
+    SeePhases, TakerControl, WorldConfig,
 };
 use crate::sim::geom::V2;
 use crate::sim::keepers::{self, KeeperMemory, KeeperView};
@@ -363,16 +363,6 @@ impl World {
             taker_memory,
             cycle: *cycle,
         };
-        if config.perception == Perception::Exact {
-            deciders.pred.update_with(p, ball, keepers, takers, bounded);
-            for (i, slot) in commands[..hand_coded].iter_mut().enumerate() {
-                *slot = deciders.hand_coded(i, (ball, keepers, takers), true).0;
-            }
-            if learning {
-                deciders.learning(macros, (ball, keepers, takers), &mut commands[nk..nk + n]);
-            }
-            return self.advance();
-        }
         let who = |i: usize| {
             if i < nk {
                 Me::Keeper(i)
@@ -380,6 +370,19 @@ impl World {
                 Me::Taker(i - nk)
             }
         };
+        if config.perception == Perception::Exact {
+            deciders.pred.update_with(p, ball, keepers, takers, bounded);
+            for (i, slot) in commands[..hand_coded].iter_mut().enumerate() {
+                let all = perception::Confident::ALL;
+                *slot = deciders
+                    .hand_coded(who(i), (ball, keepers, takers), true, all)
+                    .0;
+            }
+            if learning {
+                deciders.learning(macros, (ball, keepers, takers), &mut commands[nk..nk + n]);
+            }
+            return self.advance();
+        }
         for (i, m) in models[..hand_coded].iter_mut().enumerate() {
             if *wiped {
                 // The referee's `training` message goes out in the step that reset the field
@@ -406,9 +409,43 @@ impl World {
                 )
             } else {
                 let (ks, ts) = (&ks[..nk], &ts[..n]);
-                deciders.pred.update_with(p, &b, ks, ts, bounded);
                 let sure = m.all_players_confident(n, *cycle);
-                deciders.hand_coded(i, (&b, ks, ts), sure)
+                let confident = config.player_queries == PlayerQueries::Confident;
+                let known = if confident {
+                    m.confident(*cycle)
+                } else {
+                    perception::Confident::ALL
+                };
+                // The opponents a decision asks about are the confident ones; its own team
+                // keeps ids (the deciding player's among them) and a mask.
+                let (opp_takers, opp_keepers);
+                if i < nk {
+                    let ts = if confident {
+                        opp_takers = perception::confident_only(ts, &known.takers);
+                        &opp_takers.0[..opp_takers.1]
+                    } else {
+                        ts
+                    };
+                    deciders
+                        .pred
+                        .update_known(p, &b, ks, ts, bounded, &known.keepers);
+                    deciders.hand_coded(who(i), (&b, ks, ts), sure, known)
+                } else {
+                    // With no keeper known the framework would mark an illegal object; ours
+                    // then asks about every belief.
+                    let ks = if confident {
+                        opp_keepers = perception::confident_only(ks, &known.keepers);
+                        if opp_keepers.1 > 0 {
+                            &opp_keepers.0[..opp_keepers.1]
+                        } else {
+                            ks
+                        }
+                    } else {
+                        ks
+                    };
+                    deciders.pred.update_with(p, &b, ks, ts, bounded);
+                    deciders.hand_coded(who(i), (&b, ks, ts), sure, known)
+                }
             };
             reports[i] = m.ball_report(p, &me_pl, cmd, *cycle);
             if let Command::Kick { power, dir } = cmd {
@@ -592,46 +629,52 @@ struct Deciders<'a> {
 type Picture<'a> = (&'a Ball, &'a [Player], &'a [Player]);
 
 impl Deciders<'_> {
-    /// Hand-coded player `i` (keepers first, then takers) deciding on `(ball, keepers,
-    /// takers)`; `sure` is whether it knows every player well enough (see
-    /// [`KeeperView::sure`]).
+    /// Hand-coded player `me` deciding on `(ball, keepers, takers)`; `sure` is whether it
+    /// knows every player well enough (see [`KeeperView::sure`]), `known` which of its own
+    /// team its questions count (the opponents in the picture are already only those).
     fn hand_coded(
         &mut self,
-        i: usize,
+        me: Me,
         (ball, keepers, takers): Picture<'_>,
         sure: bool,
+        known: perception::Confident,
     ) -> (Command, perception::Look) {
-        let nk = keepers.len();
-        if i < nk {
-            let kv = KeeperView {
-                p: self.p,
-                ball,
-                keepers,
-                takers,
-                pred: self.pred,
-                field: self.config.field,
-                hold_distance: self.config.hold_distance,
-                intercept: self.config.intercept,
-                follow_through: self.config.follow_through,
-                cycle: self.cycle,
-                sure,
-            };
-            keepers::decide(&kv, i, &mut self.memory[i])
-        } else {
-            let tv = taker_view(
-                self.config,
-                self.p,
-                self.pred,
-                self.cycle,
-                (ball, keepers, takers),
-            );
-            takers::keepaway(&tv, i - nk, &mut self.taker_memory[i - nk])
+        match me {
+            Me::Keeper(i) => {
+                let kv = KeeperView {
+                    p: self.p,
+                    ball,
+                    keepers,
+                    takers,
+                    pred: self.pred,
+                    field: self.config.field,
+                    hold_distance: self.config.hold_distance,
+                    intercept: self.config.intercept,
+                    follow_through: self.config.follow_through,
+                    cycle: self.cycle,
+                    sure,
+                    known: known.keepers,
+                };
+                keepers::decide(&kv, i, &mut self.memory[i])
+            }
+            Me::Taker(t) => {
+                let tv = taker_view(
+                    self.config,
+                    self.p,
+                    self.pred,
+                    self.cycle,
+                    (ball, keepers, takers),
+                    known.takers,
+                );
+                takers::keepaway(&tv, t, &mut self.taker_memory[t])
+            }
         }
     }
 
     /// The learning takers' macro actions on the (exact) picture, into `out`.
     fn learning(&mut self, macros: &[Macro], picture: Picture<'_>, out: &mut [Command]) {
-        let tv = taker_view(self.config, self.p, self.pred, self.cycle, picture);
+        let all = perception::Confident::ALL.takers;
+        let tv = taker_view(self.config, self.p, self.pred, self.cycle, picture, all);
         let tackle = self.config.tackle_ball_uses_tackle;
         for (t, slot) in out.iter_mut().enumerate() {
             *slot = takers::learning(&tv, t, macros[t], tackle, &mut self.taker_memory[t]);
@@ -645,6 +688,7 @@ fn taker_view<'b>(
     pred: &'b Predictions,
     cycle: u64,
     (ball, keepers, takers): Picture<'b>,
+    known: [bool; MAX_TAKERS],
 ) -> TakerView<'b> {
     TakerView {
         p,
@@ -654,6 +698,7 @@ fn taker_view<'b>(
         pred,
         intercept: config.intercept,
         cycle,
+        known,
     }
 }
 
