@@ -5,7 +5,7 @@
 use aarl_server::Profile;
 use aarl_server::run::standalone::{self, StandaloneOptions};
 use aarl_server::sim::config::{
-    FollowThrough, InterceptModel, OwnBody, Perception, PlayerQueries, SeePhases,
+    FollowThrough, InterceptModel, OwnBody, Perception, PlayerQueries, SeePhases, SeenVelocity,
 };
 use clap::Parser;
 use std::path::PathBuf;
@@ -75,6 +75,11 @@ struct Cli {
     /// default) or confident (confidence 0.88 or more, as the framework's player queries).
     #[arg(long, default_value = "every-belief", value_parser = parse_kebab::<PlayerQueries>)]
     player_queries: PlayerQueries,
+    /// What a hand-coded player makes of a seen velocity: change-info (rcssserver's quantised
+    /// change info, as the framework reads it; the default since 2026-12-22) or rounded (the
+    /// true one to 0.01 m and 1°, the simulator the committed results were made with).
+    #[arg(long, default_value = "change-info", value_parser = parse_kebab::<SeenVelocity>)]
+    seen_velocity: SeenVelocity,
     /// Also write a cycle-by-cycle trace (the format of the reference rcssserver trace) here.
     #[arg(long)]
     trace: Option<PathBuf>,
@@ -202,6 +207,7 @@ fn main() -> ExitCode {
         see_phases: cli.see_phases,
         own_body: cli.own_body,
         player_queries: cli.player_queries,
+        seen_velocity: cli.seen_velocity,
         trace: cli.trace,
         record: cli.record,
         episode_timeout: cli.timeout,

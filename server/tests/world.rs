@@ -113,6 +113,7 @@ fn standalone_csv(seed: u64, dir: &std::path::Path) -> Vec<u8> {
         see_phases: aarl_server::sim::config::SeePhases::Players,
         own_body: aarl_server::sim::config::OwnBody::Exact,
         player_queries: aarl_server::sim::config::PlayerQueries::EveryBelief,
+        seen_velocity: aarl_server::sim::config::SeenVelocity::ChangeInfo,
         trace: Some(dir.join("trace.csv")),
         episode_timeout: None,
         record: None,

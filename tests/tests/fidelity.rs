@@ -55,13 +55,12 @@ fn four_takeaway_plays_like_rcssserver() {
 }
 
 #[test]
-#[ignore = "goal not met yet: 3-Takeaway, seed 1: out -6.1 points (19.9 % against 26.0 %); KS p 0.29, mean +6 %, median +7 % pass; seeds 3 and 4 and the pooled seeds 1-4 meet it (docs/fidelity.md)"]
 fn three_takeaway_plays_like_rcssserver() {
     plays_like_rcssserver(3, &["ta3_4v3_40x40.kwy", "ta3_4v3_40x40_trace.kwy"]);
 }
 
 #[test]
-#[ignore = "goal not met yet: 2-Takeaway, seed 1: out -10.7 points (30.2 % against 40.9 %); KS p 0.97, mean and median within 2 % (docs/fidelity.md)"]
+#[ignore = "goal not met yet: 2-Takeaway, seed 1: out -7.2 points (33.6 % against 40.9 %); KS p 0.97, mean -2 %, median -1 % pass; seeds 1-8 end out 33.6-41.5 %, pooled 36.1 % (docs/fidelity.md)"]
 fn two_takeaway_plays_like_rcssserver() {
     plays_like_rcssserver(2, &["ta2_3v2_40x40.kwy", "ta2_3v2_40x40_b.kwy"]);
 }

@@ -813,21 +813,30 @@ mod tests {
 
     /// `[world] follow_through` and `sense_collision` of each series of a shipped experiment
     /// (`None` where the series leaves the default).
-    fn shipped_worlds(name: &str, text: &str) -> Vec<(Option<String>, Option<bool>)> {
+    /// Per series of a shipped preset: its world's `follow_through`, `sense_collision` and
+    /// `seen_velocity`, where it sets them.
+    fn shipped_worlds(
+        name: &str,
+        text: &str,
+    ) -> Vec<(Option<String>, Option<bool>, Option<String>)> {
         parse(text, name, "t", Overrides::default())
             .unwrap()
             .series
             .iter()
             .map(|s| {
                 let world = s.config.get("world");
-                (
+                let text = |key: &str| {
                     world
-                        .and_then(|w| w.get("follow_through"))
+                        .and_then(|w| w.get(key))
                         .and_then(|v| v.as_str())
-                        .map(str::to_string),
+                        .map(str::to_string)
+                };
+                (
+                    text("follow_through"),
                     world
                         .and_then(|w| w.get("sense_collision"))
                         .and_then(|v| v.as_bool()),
+                    text("seen_velocity"),
                 )
             })
             .collect()
@@ -835,7 +844,10 @@ mod tests {
 
     #[test]
     fn presets_run_the_simulator_their_committed_results_were_made_with() {
-        // Regenerated on the default of 2026-12-16: nothing may pin the old simulator.
+        // Made on the default of 2026-12-16 (rank follow-through, collision check), before
+        // seen velocities came from change info (the default since 2026-12-22): every series
+        // pins `seen_velocity = "rounded"` until its results are regenerated, and none pins
+        // the simulator before 2026-12-16.
         for (name, text) in [
             ("fig4-2", FIG4_2),
             ("fig4-3", FIG4_3),
@@ -847,10 +859,15 @@ mod tests {
             ("tables-4t", TABLES_4T),
             ("comms", COMMS),
         ] {
-            for (follow, collision) in shipped_worlds(name, text) {
+            for (follow, collision, seen) in shipped_worlds(name, text) {
                 assert!(matches!(follow.as_deref(), None | Some("rank")), "{name}");
                 assert!(matches!(collision, None | Some(true)), "{name}");
+                assert_eq!(seen.as_deref(), Some("rounded"), "{name}");
             }
+        }
+        // The simulator ablation varies the old settings on purpose, on the same pinned base.
+        for (_, _, seen) in shipped_worlds("ablation-simulator", ABLATION_SIMULATOR) {
+            assert_eq!(seen.as_deref(), Some("rounded"), "ablation-simulator");
         }
     }
 

@@ -167,7 +167,7 @@ mod tests {
         let mut world = World::new(&config, 2).unwrap();
         let mut d = Diagnostics::default();
         let (mut taken, mut episodes) = (0, 0);
-        while world.cycle() < 20_000 {
+        while world.cycle() < 30_000 {
             let before = Diagnostics::before_step(&world);
             let cycle = world.cycle();
             let ended = world.step().map(|r| r.reason);

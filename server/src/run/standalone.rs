@@ -5,7 +5,7 @@ use crate::run::episodes::{Summary, write_json_atomic};
 use crate::run::serve::{ServeError, ServeSetup, serve_session};
 use crate::sim::config::{
     FollowThrough, InterceptModel, ObservationMode, OwnBody, Perception, PlayerQueries, SeePhases,
-    TakerControl, WorldConfig,
+    SeenVelocity, TakerControl, WorldConfig,
 };
 use crate::sim::params::Profile;
 use std::path::{Path, PathBuf};
@@ -30,6 +30,7 @@ pub struct StandaloneOptions {
     pub see_phases: SeePhases,
     pub own_body: OwnBody,
     pub player_queries: PlayerQueries,
+    pub seen_velocity: SeenVelocity,
     pub episode_timeout: Option<u64>,
     /// Write a cycle-by-cycle trace here (the reference trace's format).
     pub trace: Option<PathBuf>,
@@ -53,6 +54,7 @@ impl StandaloneOptions {
             see_phases: self.see_phases,
             own_body: self.own_body,
             player_queries: self.player_queries,
+            seen_velocity: self.seen_velocity,
             episode_timeout: self.episode_timeout,
             taker_control: TakerControl::Keepaway,
             observation: ObservationMode::Exact,

@@ -71,6 +71,8 @@ pub struct WorldConfig {
     /// Which beliefs a hand-coded player's questions about the others read (see
     /// [`PlayerQueries`]).
     pub player_queries: PlayerQueries,
+    /// What a hand-coded player makes of the velocities it sees (see [`SeenVelocity`]).
+    pub seen_velocity: SeenVelocity,
     /// Optional episode time limit in cycles (off in the server).
     pub episode_timeout: Option<u64>,
     pub taker_control: TakerControl,
@@ -179,8 +181,30 @@ pub enum PlayerQueries {
     /// number order for `KeepawayPlayer::taker`'s ranks, when any of them is. So the fastest
     /// keeper, the get-open cones and congestion, `holdBall`'s, `kickTo`'s and
     /// `interceptClose`'s nearest opponent, the marker's cones and the takers' closest to the
-    /// ball are over the confident beliefs only.
+    /// ball are over the confident beliefs only; and `calculateStateBall`'s stop rule (an
+    /// opponent at the ball) asks the beliefs, not the true positions.
     Confident,
+}
+
+/// What a hand-coded player's world model makes of a seen object's velocity.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SeenVelocity {
+    /// The true velocity, speed to 0.01 m/cycle and direction to 1°: the simulator before
+    /// 2026-12-22, which the committed results under `docs/results` were made with (their
+    /// presets pin it).
+    Rounded,
+    /// As rcssserver sends it and the framework reads it (the default since 2026-12-22: it
+    /// brings every reference setup towards rcssserver's logs, docs/fidelity.md): the change info, the radial part of
+    /// the relative velocity quantised to 2 % of the distance per cycle and the angular rate to
+    /// 0.1°/cycle (`VisualSenderPlayerV1::calcVel`), turned back into a velocity along the
+    /// quantised direction plus the observer's own (`calculateVelocityDynamicObject`); for the
+    /// ball then averaged with the predicted velocity when each axis is within `2 · ball_rand`
+    /// of the ball's speed of it, and any seen speed above `(1 + rand) · speed_max` cut to the
+    /// maximum (tjpalmer/keepaway `WorldModelUpdate.cc`, `calculateStateBall`,
+    /// `calculateStatePlayer`). See [`crate::sim::observe::change_info_velocity`].
+    #[default]
+    ChangeInfo,
 }
 
 /// The keeper hold threshold of keepaway_orla (the default; keepaway 0.6 holds at 5 m).
@@ -201,6 +225,7 @@ impl Default for WorldConfig {
             see_phases: SeePhases::default(),
             own_body: OwnBody::default(),
             player_queries: PlayerQueries::default(),
+            seen_velocity: SeenVelocity::default(),
             episode_timeout: None,
             taker_control: TakerControl::Learning,
             observation: ObservationMode::Exact,
@@ -284,6 +309,12 @@ mod tests {
         );
         let c: WorldConfig = toml::from_str("player_queries = \"confident\"").unwrap();
         assert_eq!(c.player_queries, PlayerQueries::Confident);
+        assert_eq!(
+            WorldConfig::default().seen_velocity,
+            SeenVelocity::ChangeInfo
+        );
+        let c: WorldConfig = toml::from_str("seen_velocity = \"rounded\"").unwrap();
+        assert_eq!(c.seen_velocity, SeenVelocity::Rounded);
         let err = toml::from_str::<WorldConfig>("follow_through = \"id\"").unwrap_err();
         assert!(err.to_string().contains("follow_through"), "{err}");
     }

@@ -46,6 +46,38 @@ pub fn quantize_velocity(vel: V2) -> V2 {
     }
 }
 
+/// The velocity the keepaway framework makes of rcssserver's change info for an object at
+/// `pos` moving at `vel`, seen from `observer` at `seen` (its [`quantize_point`]) and believing
+/// its own velocity is `observer_vel`. rcssserver (`VisualSenderPlayerV1::calcVel`) sends the
+/// relative velocity as `dist_chg`, the radial part, quantised to steps of 2 % of the distance
+/// (`quant_dist · Quantize(dist_chg / dist, 0.02)`), and `dir_chg`, the angular rate, to
+/// 0.1°/cycle; the framework (`WorldModel::calculateVelocityDynamicObject`) turns them back
+/// into a velocity along the quantised distance and whole-degree direction and adds its own
+/// velocity. So a far object's speed towards or away from the observer is known only to ±1 %
+/// of its distance per cycle (±0.2 m/cycle at 20 m), its motion across the line of sight well.
+pub fn change_info_velocity(observer: V2, observer_vel: V2, pos: V2, vel: V2, seen: V2) -> V2 {
+    let rel = pos - observer;
+    let d = rel.norm();
+    let along = seen - observer;
+    let qd = along.norm();
+    if d == 0.0 || qd == 0.0 {
+        return vel;
+    }
+    let e = rel / d;
+    let v = vel - observer_vel;
+    let dir_chg = ((v.y * e.x - v.x * e.y) / d).to_degrees();
+    let dir_chg = if dir_chg == 0.0 {
+        0.0
+    } else {
+        quantize(dir_chg, 0.1)
+    };
+    let dist_chg = qd * quantize(v.dot(&e) / d, 0.02);
+    // The quantised direction's unit vector and its normal, without trigonometry.
+    let u = along / qd;
+    let n = V2::new(-u.y, u.x);
+    observer_vel + u * dist_chg + n * (dir_chg.to_radians() * qd)
+}
+
 /// The exact wire form of a body (body angle in degrees).
 pub fn exact(pos: V2, vel: V2, body: f64) -> Body {
     Body {
@@ -81,6 +113,44 @@ pub fn player(observer: Option<V2>, pl: &Player) -> Body {
 mod tests {
     use super::*;
     use crate::sim::geom::v2;
+
+    /// Change info: the radial speed comes in steps of 2 % of the (quantised) distance, so a
+    /// far object's speed towards me is off by up to 1 % of the distance per cycle, its motion
+    /// across the line of sight much less; my own velocity is added back, and a still object
+    /// seen by a still observer stays still.
+    #[test]
+    fn change_info_knows_a_far_objects_radial_speed_to_a_step_of_its_distance() {
+        let still = V2::zeros();
+        assert_eq!(
+            change_info_velocity(
+                still,
+                still,
+                v2(12.0, 5.0),
+                still,
+                quantize_point(still, v2(12.0, 5.0))
+            ),
+            still
+        );
+        let me = v2(0.0, 0.0);
+        let far = v2(20.0, 0.0);
+        let qd = quantize_distance(20.0);
+        for speed in [0.33, 1.0, 1.87, 2.6] {
+            let seen =
+                change_info_velocity(me, still, far, v2(speed, 0.0), quantize_point(me, far));
+            let steps = seen.x / (0.02 * qd);
+            assert!((steps - steps.round()).abs() < 1e-9, "{speed}: {seen:?}");
+            assert!((seen.x - speed).abs() <= 0.01 * qd * speed.max(1.0) + 1e-9);
+            assert!(seen.y.abs() < 1e-9);
+        }
+        // Across the line of sight: 0.1°/cycle at 20 m is 0.035 m/cycle.
+        let seen = change_info_velocity(me, still, far, v2(0.0, 0.8), quantize_point(me, far));
+        assert!((seen.y - 0.8).abs() < 0.02 + 0.06 * 0.8, "{seen:?}");
+        assert!(seen.x.abs() < 1e-9);
+        // Moving with me: I see it still relative to me, and add my own velocity back.
+        let mine = v2(0.4, -0.2);
+        let seen = change_info_velocity(me, mine, far, mine, quantize_point(me, far));
+        assert!((seen - mine).norm() < 1e-12);
+    }
 
     #[test]
     fn quantised_distances_keep_about_five_percent() {

@@ -11,7 +11,11 @@
 //!   ([`WorldModel::sees`]). Each player's phase is its own (drawn once). With
 //!   `visible_angle = 720` every object is in view.
 //! - **Quantisation** (`VisualSenderPlayerV1`): distances log-quantised (`calcQuantDist`, step
-//!   0.1), directions to 1° ([`crate::sim::observe`]); velocities from change info.
+//!   0.1), directions to 1° ([`crate::sim::observe`]); velocities from change info, as
+//!   rcssserver quantises it (`calcVel`: the radial part to 2 % of the distance, the angular
+//!   rate to 0.1°/cycle) and the framework reads it back (`calculateVelocityDynamicObject`,
+//!   `calculateStateBall`'s averaging; [`crate::sim::observe::change_info_velocity`]), or with
+//!   `[world] seen_velocity = "rounded"` the true velocity to 0.01 m/cycle and 1°.
 //! - **Missing information** (the same sender, by quantised distance): the ball's change info
 //!   (velocity) is missing with probability `(d − 20)/(40 − 20)` (`unum_far_length`,
 //!   `unum_too_far_length`), and then the model's old velocity keeps decaying
@@ -56,7 +60,7 @@
 use crate::sim::commands::Command;
 use crate::sim::commands::kick_rate_for;
 use crate::sim::geom::{V2, dir, norm_angle, polar, rotate};
-use crate::sim::observe::{quantize_point, quantize_velocity};
+use crate::sim::observe::{change_info_velocity, quantize_point, quantize_velocity};
 use crate::sim::params::Params;
 use crate::sim::physics::{Ball, Player};
 use crate::sim::skills;
@@ -215,6 +219,14 @@ pub struct WorldModel {
     /// my next sight.
     #[serde(default)]
     pub body_after: Option<f64>,
+    /// `[world] player_queries = "confident"`: the ball-stop rule of `calculateStateBall`
+    /// asks my beliefs (see [`WorldModel::see`]).
+    #[serde(default)]
+    pub confident_queries: bool,
+    /// `[world] seen_velocity = "change-info"`: seen velocities as the framework reads
+    /// rcssserver's change info (see [`WorldModel::see`]).
+    #[serde(default)]
+    pub change_info: bool,
 }
 
 impl WorldModel {
@@ -227,6 +239,8 @@ impl WorldModel {
             neck: 0.0,
             expected: None,
             body_after: None,
+            confident_queries: false,
+            change_info: false,
         }
     }
 
@@ -401,7 +415,11 @@ impl WorldModel {
         // The ball: position always; velocity only with its change info.
         self.ball.pos = quantize_point(o, ball.pos);
         if !rng.random_bool(missing((self.ball.pos - o).norm())) {
-            self.ball.vel = quantize_velocity(ball.vel);
+            self.ball.vel = if self.change_info {
+                self.ball_from_change_info(p, &self_pl, ball)
+            } else {
+                quantize_velocity(ball.vel)
+            };
             self.ball.vel_seen = c;
         }
         self.ball.seen = c;
@@ -434,7 +452,17 @@ impl WorldModel {
                 index,
                 pos,
                 qd,
-                vel: quantize_velocity(pl.vel),
+                vel: if self.change_info {
+                    let own = quantize_velocity(self_pl.vel);
+                    let v = change_info_velocity(o, own, pl.pos, pl.vel, pos);
+                    capped(
+                        v,
+                        (1.0 + p.player_rand) * p.player_speed_max,
+                        p.player_speed_max,
+                    )
+                } else {
+                    quantize_velocity(pl.vel)
+                },
                 body: pl.body.to_degrees().round_ties_even().to_radians(),
                 named,
                 team,
@@ -489,16 +517,54 @@ impl WorldModel {
         for &(pos, qd, team) in &unnamed[..n_unnamed] {
             self.map_unknown(p, me, pos, qd, team, c);
         }
-        self.remove_ghosts(p, me, &self_pl, c);
-        // calculateStateBall: an opponent at the ball and I am not: it is being stopped.
-        let opponents: &[Player] = match me {
-            Me::Keeper(_) => takers,
-            Me::Taker(_) => keepers,
-        };
+        // calculateStateBall: an opponent at the ball and I am not: it is being stopped. The
+        // framework asks it after the players' updates and before removeGhosts
+        // (`updateAfterSeeMessage`), of its beliefs: the ball where it sees it, the confident
+        // opponents where it believes them (`getNrInSetInCircle`), and so does
+        // `player_queries = "confident"`; the default asks the true positions.
         let ka = p.kickable_area();
-        if (ball.pos - o).norm() > ka && opponents.iter().any(|x| (x.pos - ball.pos).norm() < ka) {
-            self.ball.vel = V2::zeros();
+        if self.confident_queries {
+            let b = self.ball.pos;
+            let opponents: &[Belief] = match me {
+                Me::Keeper(_) => &self.takers,
+                Me::Taker(_) => &self.keepers,
+            };
+            let stopped = opponents
+                .iter()
+                .any(|x| x.confidence(cycle) >= PLAYER_CONF && (x.pos - b).norm() < ka);
+            if (b - o).norm() > ka && stopped {
+                self.ball.vel = V2::zeros();
+            }
         }
+        self.remove_ghosts(p, me, &self_pl, c);
+        if !self.confident_queries {
+            let opponents: &[Player] = match me {
+                Me::Keeper(_) => takers,
+                Me::Taker(_) => keepers,
+            };
+            let stopped = opponents.iter().any(|x| (x.pos - ball.pos).norm() < ka);
+            if (ball.pos - o).norm() > ka && stopped {
+                self.ball.vel = V2::zeros();
+            }
+        }
+    }
+
+    /// `calculateStateBall` with change info: the velocity it carries
+    /// ([`change_info_velocity`], my own velocity as `sense_body` gives it), averaged with my
+    /// predicted one when both axes are within `2 · ball_rand` of the predicted speed of it
+    /// ("this has the best result for the ball"), and cut to `ball_speed_max` above
+    /// `(1 + ball_rand) · ball_speed_max`.
+    fn ball_from_change_info(&self, p: &Params, me: &Player, ball: &Ball) -> V2 {
+        let own = quantize_velocity(me.vel);
+        let seen = change_info_velocity(me.pos, own, ball.pos, ball.vel, self.ball.pos);
+        let pred = self.ball.vel;
+        let tol = 2.0 * p.ball_rand * pred.norm();
+        let v = if (seen.x - pred.x).abs() <= tol && (seen.y - pred.y).abs() <= tol {
+            (seen + pred) / 2.0
+        } else {
+            seen
+        };
+        capped(v, (1.0 + p.ball_rand) * p.ball_speed_max, p.ball_speed_max)
     }
 
     fn side(&mut self, side: Side) -> &mut [Belief] {
@@ -832,6 +898,12 @@ fn kicked_vel(p: &Params, me: &Player, ball: &Ball, vel: V2, power: f64, dir: f6
     vel
 }
 
+/// `vel` cut to `to` when its speed is above `above` (`setMagnitude`).
+fn capped(vel: V2, above: f64, to: f64) -> V2 {
+    let s = vel.norm();
+    if s > above { vel * (to / s) } else { vel }
+}
+
 /// Probability that the change info (or the number) of an object `d` away is missing.
 fn missing(d: f64) -> f64 {
     ((d - FAR) / (TOO_FAR - FAR)).clamp(0.0, 1.0)
@@ -1021,6 +1093,47 @@ mod tests {
         assert_eq!((only[0].pos.x, only[1].pos.x), (0.0, 1.0));
         m.wipe();
         assert!(m.confident(100).keepers.iter().all(|&k| !k));
+    }
+
+    /// `calculateStateBall` stops a ball an opponent is at, unless I am at it too: by default
+    /// asked of the true positions, with `player_queries = "confident"` of what I see (the
+    /// quantised sight). A keeper truly within kickable distance of the ball but seen just
+    /// outside it stops the ball only in the first.
+    #[test]
+    fn the_ball_stop_rule_asks_the_beliefs_with_confident_queries() {
+        let p = Params::v15();
+        let ka = p.kickable_area();
+        let me = Player::at(0.0, 0.0);
+        let ball = Ball {
+            pos: v2(8.0, 0.0),
+            vel: v2(0.5, 0.0),
+            ..Ball::default()
+        };
+        // A keeper just inside kickable distance of the ball whose quantised sight is outside.
+        let keeper = (0..200)
+            .map(|i| {
+                let a = f64::from(i) * 0.0314;
+                Player::at(8.0 + 1.07 * a.cos(), 1.07 * a.sin())
+            })
+            .find(|k| {
+                let seen = quantize_point(me.pos, k.pos) - quantize_point(me.pos, ball.pos);
+                seen.norm() > ka + 0.02
+            })
+            .expect("a keeper position the quantisation moves out of reach");
+        assert!((keeper.pos - ball.pos).norm() < ka);
+        let keepers = [keeper, Player::at(-10.0, 0.0)];
+        let takers = [me];
+        for confident in [false, true] {
+            let mut m = WorldModel::new(1);
+            m.confident_queries = confident;
+            let mut rng = Pcg64Mcg::seed_from_u64(3);
+            m.see(&p, Me::Taker(0), (&ball, &keepers, &takers), 0, &mut rng);
+            assert_eq!(
+                m.ball.vel == V2::zeros(),
+                !confident,
+                "confident {confident}"
+            );
+        }
     }
 
     #[test]

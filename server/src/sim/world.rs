@@ -7,7 +7,7 @@
 use crate::sim::commands::{self, Command};
 use crate::sim::config::{
     ActionError, ConfigError, InterceptModel, ObservationMode, OwnBody, Perception, PlayerQueries,
-    SeePhases, TakerControl, WorldConfig,
+    SeePhases, SeenVelocity, TakerControl, WorldConfig,
 };
 use crate::sim::geom::V2;
 use crate::sim::keepers::{self, KeeperMemory, KeeperView};
@@ -154,6 +154,12 @@ impl World {
                     *m = WorldModel::new(if i < nk { keepers } else { takers });
                 }
             }
+        }
+        let confident = self.config.player_queries == PlayerQueries::Confident;
+        let change_info = self.config.seen_velocity == SeenVelocity::ChangeInfo;
+        for m in self.models.iter_mut() {
+            m.confident_queries = confident;
+            m.change_info = change_info;
         }
     }
 
