@@ -844,16 +844,25 @@ mod tests {
 
     #[test]
     fn presets_run_the_simulator_their_committed_results_were_made_with() {
-        // Made on the default of 2026-12-16 (rank follow-through, collision check), before
-        // seen velocities came from change info (the default since 2026-12-22): every series
-        // pins `seen_velocity = "rounded"` until its results are regenerated, and none pins
-        // the simulator before 2026-12-16.
+        // None pins the simulator before 2026-12-16 (rank follow-through, collision check).
+        // Regenerated on today's default (seen velocities from change info, since 2026-12-22):
+        // these must not pin the old rounded velocities.
+        for (name, text) in [("fig4-2", FIG4_2), ("fig4-3", FIG4_3)] {
+            for (follow, collision, seen) in shipped_worlds(name, text) {
+                assert!(matches!(follow.as_deref(), None | Some("rank")), "{name}");
+                assert!(matches!(collision, None | Some(true)), "{name}");
+                assert!(
+                    matches!(seen.as_deref(), None | Some("change-info")),
+                    "{name}"
+                );
+            }
+        }
+        // Made before 2026-12-22 and not yet regenerated: every series pins
+        // `seen_velocity = "rounded"` so that the preset reproduces its committed results.
         for (name, text) in [
-            ("fig4-2", FIG4_2),
-            ("fig4-3", FIG4_3),
+            ("baselines", BASELINES),
             ("safe-4t", SAFE_4T),
             ("comms-safe", COMMS_SAFE),
-            ("baselines", BASELINES),
             ("hashing", HASHING),
             ("tables", TABLES),
             ("tables-4t", TABLES_4T),
