@@ -847,7 +847,12 @@ mod tests {
         // None pins the simulator before 2026-12-16 (rank follow-through, collision check).
         // Regenerated on today's default (seen velocities from change info, since 2026-12-22):
         // these must not pin the old rounded velocities.
-        for (name, text) in [("fig4-2", FIG4_2), ("fig4-3", FIG4_3), ("safe-4t", SAFE_4T)] {
+        for (name, text) in [
+            ("fig4-2", FIG4_2),
+            ("fig4-3", FIG4_3),
+            ("baselines", BASELINES),
+            ("safe-4t", SAFE_4T),
+        ] {
             for (follow, collision, seen) in shipped_worlds(name, text) {
                 assert!(matches!(follow.as_deref(), None | Some("rank")), "{name}");
                 assert!(matches!(collision, None | Some(true)), "{name}");
@@ -860,7 +865,6 @@ mod tests {
         // Made before 2026-12-22 and not yet regenerated: every series pins
         // `seen_velocity = "rounded"` so that the preset reproduces its committed results.
         for (name, text) in [
-            ("baselines", BASELINES),
             ("comms-safe", COMMS_SAFE),
             ("hashing", HASHING),
             ("tables", TABLES),
