@@ -845,36 +845,29 @@ mod tests {
     #[test]
     fn presets_run_the_simulator_their_committed_results_were_made_with() {
         // None pins the simulator before 2026-12-16 (rank follow-through, collision check).
-        // Regenerated on today's default (seen velocities from change info, since 2026-12-22):
-        // these must not pin the old rounded velocities.
-        for (name, text) in [
-            ("fig4-2", FIG4_2),
-            ("fig4-3", FIG4_3),
-            ("baselines", BASELINES),
-            ("safe-4t", SAFE_4T),
+        // The seen velocities each preset's committed results were made with: change info
+        // (today's default, since 2026-12-22) for the regenerated ones, which must not pin the
+        // old rounded velocities; rounded for the others, which pin them until regenerated.
+        for (name, text, made_with) in [
+            ("fig4-2", FIG4_2, "change-info"),
+            ("fig4-3", FIG4_3, "change-info"),
+            ("baselines", BASELINES, "change-info"),
+            ("safe-4t", SAFE_4T, "change-info"),
+            ("comms-safe", COMMS_SAFE, "rounded"),
+            ("hashing", HASHING, "rounded"),
+            ("tables", TABLES, "rounded"),
+            ("tables-4t", TABLES_4T, "rounded"),
+            ("comms", COMMS, "rounded"),
         ] {
             for (follow, collision, seen) in shipped_worlds(name, text) {
                 assert!(matches!(follow.as_deref(), None | Some("rank")), "{name}");
                 assert!(matches!(collision, None | Some(true)), "{name}");
-                assert!(
-                    matches!(seen.as_deref(), None | Some("change-info")),
+                // An unpinned series runs the default.
+                assert_eq!(
+                    seen.as_deref().unwrap_or("change-info"),
+                    made_with,
                     "{name}"
                 );
-            }
-        }
-        // Made before 2026-12-22 and not yet regenerated: every series pins
-        // `seen_velocity = "rounded"` so that the preset reproduces its committed results.
-        for (name, text) in [
-            ("comms-safe", COMMS_SAFE),
-            ("hashing", HASHING),
-            ("tables", TABLES),
-            ("tables-4t", TABLES_4T),
-            ("comms", COMMS),
-        ] {
-            for (follow, collision, seen) in shipped_worlds(name, text) {
-                assert!(matches!(follow.as_deref(), None | Some("rank")), "{name}");
-                assert!(matches!(collision, None | Some(true)), "{name}");
-                assert_eq!(seen.as_deref(), Some("rounded"), "{name}");
             }
         }
         // The simulator ablation varies the old settings on purpose, on the same pinned base.
