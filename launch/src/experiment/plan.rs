@@ -854,7 +854,7 @@ mod tests {
             ("baselines", BASELINES, "change-info"),
             ("safe-4t", SAFE_4T, "change-info"),
             ("comms-safe", COMMS_SAFE, "rounded"),
-            ("hashing", HASHING, "rounded"),
+            ("hashing", HASHING, "change-info"),
             ("tables", TABLES, "rounded"),
             ("tables-4t", TABLES_4T, "rounded"),
             ("comms", COMMS, "rounded"),
