@@ -870,9 +870,10 @@ mod tests {
                 );
             }
         }
-        // The simulator ablation varies the old settings on purpose, on the same pinned base.
+        // The simulator ablation varies the old settings on purpose, on today's default seen
+        // velocities (regenerated 2026-12-24).
         for (_, _, seen) in shipped_worlds("ablation-simulator", ABLATION_SIMULATOR) {
-            assert_eq!(seen.as_deref(), Some("rounded"), "ablation-simulator");
+            assert_eq!(seen, None, "ablation-simulator");
         }
     }
 
