@@ -853,7 +853,7 @@ mod tests {
             ("fig4-3", FIG4_3, "change-info"),
             ("baselines", BASELINES, "change-info"),
             ("safe-4t", SAFE_4T, "change-info"),
-            ("comms-safe", COMMS_SAFE, "rounded"),
+            ("comms-safe", COMMS_SAFE, "change-info"),
             ("hashing", HASHING, "change-info"),
             ("tables", TABLES, "rounded"),
             ("tables-4t", TABLES_4T, "rounded"),
