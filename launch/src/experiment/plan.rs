@@ -855,7 +855,7 @@ mod tests {
             ("safe-4t", SAFE_4T, "change-info"),
             ("comms-safe", COMMS_SAFE, "change-info"),
             ("hashing", HASHING, "change-info"),
-            ("tables", TABLES, "rounded"),
+            ("tables", TABLES, "change-info"),
             ("tables-4t", TABLES_4T, "rounded"),
             ("comms", COMMS, "rounded"),
         ] {
