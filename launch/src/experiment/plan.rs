@@ -857,7 +857,7 @@ mod tests {
             ("hashing", HASHING, "change-info"),
             ("tables", TABLES, "change-info"),
             ("tables-4t", TABLES_4T, "rounded"),
-            ("comms", COMMS, "rounded"),
+            ("comms", COMMS, "change-info"),
         ] {
             for (follow, collision, seen) in shipped_worlds(name, text) {
                 assert!(matches!(follow.as_deref(), None | Some("rank")), "{name}");
