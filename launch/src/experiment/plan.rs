@@ -856,7 +856,7 @@ mod tests {
             ("comms-safe", COMMS_SAFE, "change-info"),
             ("hashing", HASHING, "change-info"),
             ("tables", TABLES, "change-info"),
-            ("tables-4t", TABLES_4T, "rounded"),
+            ("tables-4t", TABLES_4T, "change-info"),
             ("comms", COMMS, "change-info"),
         ] {
             for (follow, collision, seen) in shipped_worlds(name, text) {
