@@ -844,20 +844,19 @@ mod tests {
 
     #[test]
     fn presets_run_the_simulator_their_committed_results_were_made_with() {
-        // None pins the simulator before 2026-12-16 (rank follow-through, collision check).
-        // The seen velocities each preset's committed results were made with: change info
-        // (today's default, since 2026-12-22) for the regenerated ones, which must not pin the
-        // old rounded velocities; rounded for the others, which pin them until regenerated.
-        for (name, text, made_with) in [
-            ("fig4-2", FIG4_2, "change-info"),
-            ("fig4-3", FIG4_3, "change-info"),
-            ("baselines", BASELINES, "change-info"),
-            ("safe-4t", SAFE_4T, "change-info"),
-            ("comms-safe", COMMS_SAFE, "change-info"),
-            ("hashing", HASHING, "change-info"),
-            ("tables", TABLES, "change-info"),
-            ("tables-4t", TABLES_4T, "change-info"),
-            ("comms", COMMS, "change-info"),
+        // None pins the simulator before 2026-12-16 (rank follow-through, collision check), and
+        // none the seen velocities rounded before 2026-12-22: every committed result is on
+        // today's default (change info), regenerated 2026-12-23 and -24.
+        for (name, text) in [
+            ("fig4-2", FIG4_2),
+            ("fig4-3", FIG4_3),
+            ("baselines", BASELINES),
+            ("safe-4t", SAFE_4T),
+            ("comms-safe", COMMS_SAFE),
+            ("hashing", HASHING),
+            ("tables", TABLES),
+            ("tables-4t", TABLES_4T),
+            ("comms", COMMS),
         ] {
             for (follow, collision, seen) in shipped_worlds(name, text) {
                 assert!(matches!(follow.as_deref(), None | Some("rank")), "{name}");
@@ -865,13 +864,12 @@ mod tests {
                 // An unpinned series runs the default.
                 assert_eq!(
                     seen.as_deref().unwrap_or("change-info"),
-                    made_with,
+                    "change-info",
                     "{name}"
                 );
             }
         }
-        // The simulator ablation varies the old settings on purpose, on today's default seen
-        // velocities (regenerated 2026-12-24).
+        // The simulator ablation varies the old settings on purpose, on today's seen velocities.
         for (_, _, seen) in shipped_worlds("ablation-simulator", ABLATION_SIMULATOR) {
             assert_eq!(seen, None, "ablation-simulator");
         }
