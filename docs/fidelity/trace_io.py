@@ -52,6 +52,16 @@ class Trace:
     def cnt(self, t, p, c): return self.rows[t][self.H[p+'_'+c]]
     def kicked(self, t, p): return self.cnt(t, p, 'kicks') > self.cnt(t-1, p, 'kicks')
 
+    def last_kick(self, s, e):
+        """The last cycle in (s, e) in which somebody kicked, scanning back from the episode's
+        end e, with whether a keeper and whether a taker kicked then; None when nobody did."""
+        for t in range(e - 1, s, -1):
+            ks = any(self.kicked(t, k) for k in self.K)
+            ts = any(self.kicked(t, x) for x in self.T)
+            if ks or ts:
+                return t, ks, ts
+        return None
+
     def holder(self, t):
         """The keeper nearest the ball among those that can kick it, or None."""
         c = [(d(self.pos(t, k), self.ball(t)), k) for k in self.K if d(self.pos(t, k), self.ball(t)) < KA]

@@ -36,12 +36,9 @@ print(f"{len(eps)} episodes, {n_play} play cycles")
 last = collections.Counter()
 for (s, e, _, r) in eps:
     who = 'none'
-    for t in range(e - 1, s, -1):
-        ks = any(tr.kicked(t, k) for k in tr.K)
-        ts = any(tr.kicked(t, x) for x in tr.T)
-        if ks or ts:
-            who = 'both' if ks and ts else 'keeper' if ks else 'taker'
-            break
+    if (kick := tr.last_kick(s, e)) is not None:
+        _, ks, ts = kick
+        who = 'both' if ks and ts else 'keeper' if ks else 'taker'
     last[(r, who)] += 1
 print("1. last kick before the end, share of episodes:",
       {f"{r} after {w}": round(v / len(eps), 3) for (r, w), v in sorted(last.items())})

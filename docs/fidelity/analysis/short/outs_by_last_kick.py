@@ -19,13 +19,10 @@ for (s, e, _, r) in eps:
     if r != 'o':
         continue
     key = 'no kick'
-    for t in range(e - 1, s, -1):
-        ks = any(tr.kicked(t, k) for k in tr.K)
-        ts = any(tr.kicked(t, x) for x in tr.T)
-        if ks or ts:
-            who = 'keeper+taker' if ks and ts else 'keeper' if ks else 'taker'
-            key = who + (' fast' if d(tr.ball(t), tr.ball(t - 1)) > 1 else ' slow')
-            break
+    if (kick := tr.last_kick(s, e)) is not None:
+        t, ks, ts = kick
+        who = 'keeper+taker' if ks and ts else 'keeper' if ks else 'taker'
+        key = who + (' fast' if d(tr.ball(t), tr.ball(t - 1)) > 1 else ' slow')
     outs[key] += 1
 n_out = sum(outs.values())
 print(f"{len(eps)} episodes, {n_play} play cycles, {n_out} out "
