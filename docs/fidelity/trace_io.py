@@ -52,6 +52,15 @@ class Trace:
     def cnt(self, t, p, c): return self.rows[t][self.H[p+'_'+c]]
     def kicked(self, t, p): return self.cnt(t, p, 'kicks') > self.cnt(t-1, p, 'kicks')
 
+    def command(self, t, p):
+        """The command of player p that the server executed in step t-1 -> t, by the counter that
+        went up: 'kicks', 'dashes', 'turns', or 'none' (a kick at a ball out of reach counts
+        nothing)."""
+        for c in ('kicks', 'dashes', 'turns'):
+            if self.cnt(t, p, c) > self.cnt(t-1, p, c):
+                return c
+        return 'none'
+
     def last_kick(self, s, e):
         """The last cycle in (s, e) in which somebody kicked, scanning back from the episode's
         end e, with whether a keeper and whether a taker kicked then; None when nobody did."""

@@ -5,7 +5,8 @@
 use aarl_server::Profile;
 use aarl_server::run::standalone::{self, StandaloneOptions};
 use aarl_server::sim::config::{
-    FollowThrough, InterceptModel, OwnBody, Perception, PlayerQueries, SeePhases, SeenVelocity,
+    FollowThrough, InterceptModel, OwnBody, OwnKick, Perception, PlayerQueries, SeePhases,
+    SeenVelocity,
 };
 use clap::Parser;
 use std::path::PathBuf;
@@ -80,6 +81,11 @@ struct Cli {
     /// true one to 0.01 m and 1°, the simulator the committed results were made with).
     #[arg(long, default_value = "change-info", value_parser = parse_kebab::<SeenVelocity>)]
     seen_velocity: SeenVelocity,
+    /// When a hand-coded player's own kick goes into its believed ball: sent (every kick at
+    /// once, the default, which the committed results were made with) or performed (at the
+    /// next sense_body, only when the server executed it, as the framework's world model).
+    #[arg(long, default_value = "sent", value_parser = parse_kebab::<OwnKick>)]
+    own_kick: OwnKick,
     /// Also write a cycle-by-cycle trace (the format of the reference rcssserver trace) here.
     #[arg(long)]
     trace: Option<PathBuf>,
@@ -208,6 +214,7 @@ fn main() -> ExitCode {
         own_body: cli.own_body,
         player_queries: cli.player_queries,
         seen_velocity: cli.seen_velocity,
+        own_kick: cli.own_kick,
         trace: cli.trace,
         record: cli.record,
         episode_timeout: cli.timeout,

@@ -114,6 +114,7 @@ fn standalone_csv(seed: u64, dir: &std::path::Path) -> Vec<u8> {
         own_body: aarl_server::sim::config::OwnBody::Exact,
         player_queries: aarl_server::sim::config::PlayerQueries::EveryBelief,
         seen_velocity: aarl_server::sim::config::SeenVelocity::ChangeInfo,
+        own_kick: aarl_server::sim::config::OwnKick::Sent,
         trace: Some(dir.join("trace.csv")),
         episode_timeout: None,
         record: None,

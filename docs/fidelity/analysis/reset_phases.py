@@ -13,10 +13,8 @@ tr = Trace(sys.argv[1], sys.argv[2])
 
 
 def cmd(t, p):
-    for c in ('kicks', 'dashes', 'turns'):
-        if tr.cnt(t, p, c) > tr.cnt(t-1, p, c):
-            return c[0]
-    return '-'
+    c = tr.command(t, p)
+    return '-' if c == 'none' else c[0]
 
 
 tab = collections.defaultdict(collections.Counter)

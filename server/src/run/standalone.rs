@@ -4,8 +4,8 @@
 use crate::run::episodes::{Summary, write_json_atomic};
 use crate::run::serve::{ServeError, ServeSetup, serve_session};
 use crate::sim::config::{
-    FollowThrough, InterceptModel, ObservationMode, OwnBody, Perception, PlayerQueries, SeePhases,
-    SeenVelocity, TakerControl, WorldConfig,
+    FollowThrough, InterceptModel, ObservationMode, OwnBody, OwnKick, Perception, PlayerQueries,
+    SeePhases, SeenVelocity, TakerControl, WorldConfig,
 };
 use crate::sim::params::Profile;
 use std::path::{Path, PathBuf};
@@ -31,6 +31,7 @@ pub struct StandaloneOptions {
     pub own_body: OwnBody,
     pub player_queries: PlayerQueries,
     pub seen_velocity: SeenVelocity,
+    pub own_kick: OwnKick,
     pub episode_timeout: Option<u64>,
     /// Write a cycle-by-cycle trace here (the reference trace's format).
     pub trace: Option<PathBuf>,
@@ -55,6 +56,7 @@ impl StandaloneOptions {
             own_body: self.own_body,
             player_queries: self.player_queries,
             seen_velocity: self.seen_velocity,
+            own_kick: self.own_kick,
             episode_timeout: self.episode_timeout,
             taker_control: TakerControl::Keepaway,
             observation: ObservationMode::Exact,

@@ -73,6 +73,8 @@ pub struct WorldConfig {
     pub player_queries: PlayerQueries,
     /// What a hand-coded player makes of the velocities it sees (see [`SeenVelocity`]).
     pub seen_velocity: SeenVelocity,
+    /// When a hand-coded player's own kick goes into its believed ball (see [`OwnKick`]).
+    pub own_kick: OwnKick,
     /// Optional episode time limit in cycles (off in the server).
     pub episode_timeout: Option<u64>,
     pub taker_control: TakerControl,
@@ -207,6 +209,24 @@ pub enum SeenVelocity {
     ChangeInfo,
 }
 
+/// When a hand-coded player's world model adds its own kick to the ball it believes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OwnKick {
+    /// Every kick it sends, at once, whether or not the server executes it: the simulator the
+    /// committed results were made with (the default until the results are regenerated).
+    #[default]
+    Sent,
+    /// As the framework's world model (tjpalmer/keepaway `WorldModelUpdate.cc`,
+    /// `updateAgentAndBallAfterSense` and `updateBallAfterKick`): at the next `sense_body`, and
+    /// only when the server executed the kick (the kick count it reports went up, which
+    /// rcssserver's `Player::kick` raises only for a kickable ball) and the believed ball was
+    /// within kickable distance; otherwise the believed ball rolls on by its own velocity. A
+    /// kick at a ball that a teammate or an opponent has just moved out of reach then leaves
+    /// no phantom kick in the belief.
+    Performed,
+}
+
 /// The keeper hold threshold of keepaway_orla (the default; keepaway 0.6 holds at 5 m).
 pub const HOLD_DISTANCE_ORLA: f64 = 10.0;
 
@@ -226,6 +246,7 @@ impl Default for WorldConfig {
             own_body: OwnBody::default(),
             player_queries: PlayerQueries::default(),
             seen_velocity: SeenVelocity::default(),
+            own_kick: OwnKick::default(),
             episode_timeout: None,
             taker_control: TakerControl::Learning,
             observation: ObservationMode::Exact,
@@ -315,6 +336,9 @@ mod tests {
         );
         let c: WorldConfig = toml::from_str("seen_velocity = \"rounded\"").unwrap();
         assert_eq!(c.seen_velocity, SeenVelocity::Rounded);
+        assert_eq!(WorldConfig::default().own_kick, OwnKick::Sent);
+        let c: WorldConfig = toml::from_str("own_kick = \"performed\"").unwrap();
+        assert_eq!(c.own_kick, OwnKick::Performed);
         let err = toml::from_str::<WorldConfig>("follow_through = \"id\"").unwrap_err();
         assert!(err.to_string().contains("follow_through"), "{err}");
     }

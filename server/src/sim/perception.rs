@@ -227,6 +227,19 @@ pub struct WorldModel {
     /// rcssserver's change info (see [`WorldModel::see`]).
     #[serde(default)]
     pub change_info: bool,
+    /// `[world] own_kick = "performed"`: the kick I sent this cycle, for the next
+    /// `sense_body` to add to the ball if the server executed it ([`WorldModel::update`]).
+    #[serde(default)]
+    pub sent_kick: Option<SentKick>,
+}
+
+/// A kick command as my world model keeps it until the next `sense_body` (`queuedCommands`):
+/// where I was (as I believed), and its power and direction (degrees from the body).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SentKick {
+    pub me: Player,
+    pub power: f64,
+    pub dir: f64,
 }
 
 impl WorldModel {
@@ -241,6 +254,7 @@ impl WorldModel {
             body_after: None,
             confident_queries: false,
             change_info: false,
+            sent_kick: None,
         }
     }
 
@@ -291,17 +305,32 @@ impl WorldModel {
     /// This cycle's update for `me` from the true state `(ball, keepers, takers)` after the world
     /// stepped (`updateAfterSenseMessage`, then the `see`); after a [`WorldModel::commanded`]
     /// (`[world] sense_collision`), the collision check on `sense_body` of
-    /// `updateAgentAndBallAfterSense`.
+    /// `updateAgentAndBallAfterSense`. `kick_performed`: whether the server executed my last
+    /// command as a kick (the kick count of `sense_body`), for a [`WorldModel::kick_sent`].
     pub fn update(
         &mut self,
         p: &Params,
         me: Me,
         (ball, keepers, takers): (&Ball, &[Player], &[Player]),
-        cycle: u64,
+        (cycle, kick_performed): (u64, bool),
         rng: &mut Pcg64Mcg,
     ) {
         let c = cycle as i64;
         let self_pl = me.body_in(keepers, takers);
+        // `updateAgentAndBallAfterSense`: a performed kick moves the ball on with the kick
+        // (`updateBallAfterKick`, for a ball believed within kickable distance); otherwise
+        // the ball rolls on by its believed velocity.
+        if let Some(k) = self.sent_kick.take()
+            && kick_performed
+            && (self.ball.pos - k.me.pos).norm() < p.kickable_area()
+        {
+            let ball = Ball {
+                pos: self.ball.pos,
+                vel: self.ball.vel,
+                accel: V2::zeros(),
+            };
+            self.ball.vel = kicked_vel(p, &k.me, &ball, self.ball.vel, k.power, k.dir);
+        }
         self.predict(p);
         if let Some(expected) = self.expected.take() {
             self.sense_collision(p, me, expected, &self_pl, cycle);
@@ -834,9 +863,20 @@ impl WorldModel {
     }
 
     /// My own kick (`dir` in degrees from the body, as in the command), known from the command
-    /// I sent (`processLastCommand`), without its noise.
+    /// I sent, without its noise, added to the believed ball at once (`[world] own_kick =
+    /// "sent"`).
     pub fn kicked(&mut self, p: &Params, me: &Player, ball: &Ball, power: f64, dir: f64) {
         self.ball.vel = kicked_vel(p, me, ball, self.ball.vel, power, dir);
+    }
+
+    /// My own kick as the framework keeps it (`[world] own_kick = "performed"`): the next
+    /// [`WorldModel::update`] adds it to the believed ball if the server executed it.
+    pub fn kick_sent(&mut self, me: &Player, power: f64, dir: f64) {
+        self.sent_kick = Some(SentKick {
+            me: *me,
+            power,
+            dir,
+        });
     }
 
     /// The field as this model pictures it, for the decision code: beliefs as bodies (a
@@ -1155,7 +1195,7 @@ mod tests {
         };
         let mut m = WorldModel::new(3);
         let truth = (&ball, &keepers[..], &takers[..]);
-        m.update(&p, Me::Keeper(0), truth, 0, &mut rng);
+        m.update(&p, Me::Keeper(0), truth, (0, false), &mut rng);
         assert_eq!(m.keepers[0].pos, keepers[0].pos, "myself, exactly");
         assert!((m.ball.pos - ball.pos).norm() < 0.2 && m.ball.vel.x > 0.9);
         assert!((m.keepers[2].pos - keepers[2].pos).norm() < 0.6 && m.keepers[2].known);
@@ -1170,7 +1210,7 @@ mod tests {
         assert!(m.all_players_confident(2, 0));
         // Between sights the ball moves on by its believed velocity.
         let truth = (&ball, &keepers[..], &takers[..]);
-        m.update(&p, Me::Keeper(0), truth, 2, &mut rng);
+        m.update(&p, Me::Keeper(0), truth, (2, false), &mut rng);
         assert!((m.ball.pos.x - (3.0 + 1.0)).abs() < 0.2);
         m.wipe();
         assert_eq!(m.ball.confidence(3), 0.0);
@@ -1219,7 +1259,7 @@ mod tests {
             let mut rng = Pcg64Mcg::seed_from_u64(1);
             // Phase 1 has no sight at cycle 1: the belief is all there is.
             assert!(!m.sees(1));
-            m.update(&p, Me::Keeper(0), (&ball, &now, &[]), 1, &mut rng);
+            m.update(&p, Me::Keeper(0), (&ball, &now, &[]), (1, false), &mut rng);
             assert_eq!(m.expected, None);
             (m.ball.pos, m.ball.vel)
         };
@@ -1233,6 +1273,71 @@ mod tests {
         ));
         assert!(close(run(v2(0.36, 0.0), true), rolled));
         assert!(close(run(v2(-0.03, 0.0), false), rolled));
+    }
+
+    /// `[world] own_kick = "performed"` (`updateAgentAndBallAfterSense`): my kick goes into the
+    /// believed ball at the next `sense_body` only if the server executed it and the ball was
+    /// believed within kickable distance; a kick at a ball that was out of reach leaves it
+    /// rolling on as before, where `"sent"` adds the phantom kick at once.
+    #[test]
+    fn only_a_performed_kick_moves_the_believed_ball() {
+        let p = Params::v15().noiseless();
+        let me = Player::default();
+        let near = Ball {
+            pos: v2(0.6, 0.0),
+            vel: v2(0.2, 0.0),
+            ..Ball::default()
+        };
+        let kick = (100.0, 90.0);
+        let run = |believed: Ball, performed: bool| {
+            let mut m = WorldModel::new(1);
+            m.ball = Belief {
+                pos: believed.pos,
+                vel: believed.vel,
+                seen: 0,
+                vel_seen: 0,
+                ..Belief::default()
+            };
+            m.kick_sent(&me, kick.0, kick.1);
+            let mut rng = Pcg64Mcg::seed_from_u64(1);
+            assert!(!m.sees(1), "phase 1 has no sight at cycle 1");
+            let truth = [me];
+            m.update(
+                &p,
+                Me::Keeper(0),
+                (&believed, &truth, &[]),
+                (1, performed),
+                &mut rng,
+            );
+            assert_eq!(
+                m.sent_kick, None,
+                "a sent kick is used up by the next sense_body"
+            );
+            (m.ball.pos, m.ball.vel)
+        };
+        let kicked = kicked_vel(&p, &me, &near, near.vel, kick.0, kick.1);
+        assert!(
+            kicked.y > 1.0,
+            "the kick sends the ball off sideways: {kicked:?}"
+        );
+        let (pos, vel) = run(near, true);
+        assert!((pos - (near.pos + kicked)).norm() < 1e-12);
+        assert!((vel - kicked * p.ball_decay).norm() < 1e-12);
+        let rolled = (near.pos + near.vel, near.vel * p.ball_decay);
+        let (pos, vel) = run(near, false);
+        assert!((pos - rolled.0).norm() < 1e-12 && (vel - rolled.1).norm() < 1e-12);
+        // Performed, but with the believed ball out of reach (`updateBallAfterKick`'s check).
+        let far = Ball {
+            pos: v2(1.5, 0.0),
+            ..near
+        };
+        let (pos, _) = run(far, true);
+        assert!((pos - (far.pos + far.vel)).norm() < 1e-12);
+        // "sent": the same kick is in the belief before the server has said anything.
+        let mut sent = WorldModel::new(1);
+        sent.ball.vel = near.vel;
+        sent.kicked(&p, &me, &near, kick.0, kick.1);
+        assert!((sent.ball.vel - kicked).norm() < 1e-12);
     }
 
     /// `[world] own_body = "dead-reckoned"`: after a turn, a cycle without a sight keeps the
@@ -1254,16 +1359,34 @@ mod tests {
         // Phase 1 has no sight at cycle 1 and one at cycle 2.
         let mut m = WorldModel::new(1);
         m.steered(&p, &before, turn);
-        m.update(&p, Me::Keeper(0), (&ball, &truth, &[]), 1, &mut rng);
+        m.update(
+            &p,
+            Me::Keeper(0),
+            (&ball, &truth, &[]),
+            (1, false),
+            &mut rng,
+        );
         assert!((m.keepers[0].body - believed).abs() < 1e-12);
         let sensed = rotate(v2(0.1, 0.0), 0.1 * believed);
         assert!((m.keepers[0].vel - sensed).norm() < 1e-12);
         m.steered(&p, &truth[0], turn);
-        m.update(&p, Me::Keeper(0), (&ball, &truth, &[]), 2, &mut rng);
+        m.update(
+            &p,
+            Me::Keeper(0),
+            (&ball, &truth, &[]),
+            (2, false),
+            &mut rng,
+        );
         assert_eq!(m.keepers[0].body, truth[0].body);
         // Without `steered` (own_body = "exact") the body is always the true one.
         let mut exact = WorldModel::new(1);
-        exact.update(&p, Me::Keeper(0), (&ball, &truth, &[]), 1, &mut rng);
+        exact.update(
+            &p,
+            Me::Keeper(0),
+            (&ball, &truth, &[]),
+            (1, false),
+            &mut rng,
+        );
         assert_eq!(exact.keepers[0].body, truth[0].body);
     }
 

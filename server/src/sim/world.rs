@@ -6,8 +6,8 @@
 
 use crate::sim::commands::{self, Command};
 use crate::sim::config::{
-    ActionError, ConfigError, InterceptModel, ObservationMode, OwnBody, Perception, PlayerQueries,
-    SeePhases, SeenVelocity, TakerControl, WorldConfig,
+    ActionError, ConfigError, InterceptModel, ObservationMode, OwnBody, OwnKick, Perception,
+    PlayerQueries, SeePhases, SeenVelocity, TakerControl, WorldConfig,
 };
 use crate::sim::geom::V2;
 use crate::sim::keepers::{self, KeeperMemory, KeeperView};
@@ -354,6 +354,7 @@ impl World {
             commands,
             cycle,
             streams,
+            counted,
             ..
         } = self;
         let p = &*params;
@@ -396,7 +397,14 @@ impl World {
                 m.wipe();
             }
             let truth = (&*ball, keepers, takers);
-            m.update(p, who(i), truth, *cycle, &mut streams.perception);
+            let kick_performed = counted[i] && matches!(commands[i], Command::Kick { .. });
+            m.update(
+                p,
+                who(i),
+                truth,
+                (*cycle, kick_performed),
+                &mut streams.perception,
+            );
         }
         *wiped = false;
         if learning {
@@ -455,7 +463,10 @@ impl World {
             };
             reports[i] = m.ball_report(p, &me_pl, cmd, *cycle);
             if let Command::Kick { power, dir } = cmd {
-                m.kicked(p, &me_pl, &b, power, dir);
+                match config.own_kick {
+                    OwnKick::Sent => m.kicked(p, &me_pl, &b, power, dir),
+                    OwnKick::Performed => m.kick_sent(&me_pl, power, dir),
+                }
             }
             if config.own_body == OwnBody::DeadReckoned {
                 m.steered(p, &me_pl, cmd);
@@ -486,12 +497,18 @@ impl World {
             m.see(p, who(i), truth, *cycle, &mut streams.perception);
             if let Command::Kick { power, dir } = commands[i] {
                 let me_pl = who(i).body_in(keepers, takers);
-                let b = Ball {
-                    pos: m.ball.pos,
-                    vel: m.ball.vel,
-                    accel: V2::zeros(),
-                };
-                m.kicked(p, &me_pl, &b, power, dir);
+                match config.own_kick {
+                    OwnKick::Sent => {
+                        let b = Ball {
+                            pos: m.ball.pos,
+                            vel: m.ball.vel,
+                            accel: V2::zeros(),
+                        };
+                        m.kicked(p, &me_pl, &b, power, dir);
+                    }
+                    // The next `sense_body` adds it to the ball this sight put in the model.
+                    OwnKick::Performed => m.kick_sent(&me_pl, power, dir),
+                }
             }
         }
         self.advance()

@@ -22,13 +22,6 @@ def state(u):
     return 'C' if k and t else 'K' if k else 'T' if t else 'F'
 
 
-def act(t, x):
-    for a in ('kicks', 'dashes', 'turns'):
-        if tr.cnt(t, x, a) > tr.cnt(t - 1, x, a):
-            return a
-    return 'none'
-
-
 eps = [e for e in tr.eps if e[1] < len(rows)]
 n_play = len(tr.valid)
 print(f"{len(eps)} episodes, {n_play} play cycles")
@@ -86,7 +79,7 @@ for t in tr.valid:
             continue
         key = ('nearest' if x == first else 'other') + (', keeper in reach' if kn else ', alone')
         near[key] += 1
-        near[(key, act(t, x))] += 1
+        near[(key, tr.command(t, x))] += 1
 print("4. a taker in reach of the ball, its next command:")
 for key in sorted(k for k in near if isinstance(k, str)):
     n = near[key]
