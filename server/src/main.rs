@@ -86,6 +86,12 @@ struct Cli {
     /// next sense_body, only when the server executed it, as the framework's world model).
     #[arg(long, default_value = "sent", value_parser = parse_kebab::<OwnKick>)]
     own_kick: OwnKick,
+    /// The framework's guess for an unseen ball in the hand-coded players' world models
+    /// (updateDynamicObjectForNextCycle): it stops when it rolls into the reach of the opponent
+    /// nearest to it. false (the default; a bare --unseen-ball-stop means true) or true.
+    #[arg(long, value_name = "BOOL", default_value_t = false, num_args = 0..=1,
+          default_missing_value = "true", action = clap::ArgAction::Set)]
+    unseen_ball_stop: bool,
     /// Also write a cycle-by-cycle trace (the format of the reference rcssserver trace) here.
     #[arg(long)]
     trace: Option<PathBuf>,
@@ -215,6 +221,7 @@ fn main() -> ExitCode {
         player_queries: cli.player_queries,
         seen_velocity: cli.seen_velocity,
         own_kick: cli.own_kick,
+        unseen_ball_stop: cli.unseen_ball_stop,
         trace: cli.trace,
         record: cli.record,
         episode_timeout: cli.timeout,

@@ -115,6 +115,7 @@ fn standalone_csv(seed: u64, dir: &std::path::Path) -> Vec<u8> {
         player_queries: aarl_server::sim::config::PlayerQueries::EveryBelief,
         seen_velocity: aarl_server::sim::config::SeenVelocity::ChangeInfo,
         own_kick: aarl_server::sim::config::OwnKick::Sent,
+        unseen_ball_stop: false,
         trace: Some(dir.join("trace.csv")),
         episode_timeout: None,
         record: None,

@@ -32,6 +32,7 @@ pub struct StandaloneOptions {
     pub player_queries: PlayerQueries,
     pub seen_velocity: SeenVelocity,
     pub own_kick: OwnKick,
+    pub unseen_ball_stop: bool,
     pub episode_timeout: Option<u64>,
     /// Write a cycle-by-cycle trace here (the reference trace's format).
     pub trace: Option<PathBuf>,
@@ -57,6 +58,7 @@ impl StandaloneOptions {
             player_queries: self.player_queries,
             seen_velocity: self.seen_velocity,
             own_kick: self.own_kick,
+            unseen_ball_stop: self.unseen_ball_stop,
             episode_timeout: self.episode_timeout,
             taker_control: TakerControl::Keepaway,
             observation: ObservationMode::Exact,

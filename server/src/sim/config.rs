@@ -75,6 +75,13 @@ pub struct WorldConfig {
     pub seen_velocity: SeenVelocity,
     /// When a hand-coded player's own kick goes into its believed ball (see [`OwnKick`]).
     pub own_kick: OwnKick,
+    /// The framework's guess for a ball it does not see (tjpalmer/keepaway
+    /// `WorldModelUpdate.cc`, `updateDynamicObjectForNextCycle`): in a hand-coded player's world
+    /// model, a believed ball that rolls into the kickable distance of the confident opponent
+    /// nearest to it stops there, as if that opponent had it. Off by default (the committed
+    /// results were made without it; a sighted ball's stop rule of `calculateStateBall` is
+    /// always on).
+    pub unseen_ball_stop: bool,
     /// Optional episode time limit in cycles (off in the server).
     pub episode_timeout: Option<u64>,
     pub taker_control: TakerControl,
@@ -247,6 +254,7 @@ impl Default for WorldConfig {
             player_queries: PlayerQueries::default(),
             seen_velocity: SeenVelocity::default(),
             own_kick: OwnKick::default(),
+            unseen_ball_stop: false,
             episode_timeout: None,
             taker_control: TakerControl::Learning,
             observation: ObservationMode::Exact,
@@ -339,6 +347,9 @@ mod tests {
         assert_eq!(WorldConfig::default().own_kick, OwnKick::Sent);
         let c: WorldConfig = toml::from_str("own_kick = \"performed\"").unwrap();
         assert_eq!(c.own_kick, OwnKick::Performed);
+        assert!(!WorldConfig::default().unseen_ball_stop);
+        let c: WorldConfig = toml::from_str("unseen_ball_stop = true").unwrap();
+        assert!(c.unseen_ball_stop);
         let err = toml::from_str::<WorldConfig>("follow_through = \"id\"").unwrap_err();
         assert!(err.to_string().contains("follow_through"), "{err}");
     }

@@ -31,7 +31,10 @@
 //!   entry within 7.5 m that the player could have reached, else the first free entry of its
 //!   team, and one without a team is an opponent when near or far beyond every candidate.
 //! - **Between sights** (`WorldModel::updateAfterSenseMessage`): objects move on by their
-//!   believed velocity; the player's own kick is added to the ball (`processLastCommand`).
+//!   believed velocity; the player's own kick is added to the ball (`processLastCommand`), as
+//!   sent or, with `[world] own_kick = "performed"`, only once the server executed it; with
+//!   `[world] unseen_ball_stop` a ball that rolls to the nearest opponent stops there
+//!   (`updateDynamicObjectForNextCycle`).
 //! - **Hearing** (`KeepawayPlayer::makeSayMessage`, `WMBallInfo::process`, `hear_max = 1`):
 //!   each cycle a player hears one teammate within 50 m (`audio_cut_dist`), after its own
 //!   decision (rcssserver passes a `say` on when it arrives): the ball the sender saw this cycle
@@ -52,8 +55,7 @@
 //!
 //! Not modelled: the observer's own position error (it triangulates from flags at 0.01 steps),
 //! body directions of others beyond what the `see` gives, the framework's guesses of how unseen
-//! opponents move and its stopping of a ball that rolls to an opponent
-//! (`updateDynamicObjectForNextCycle`; measured neutral, docs/fidelity.md), the
+//! opponents move (`updateDynamicObjectForNextCycle`; measured neutral, docs/fidelity.md), the
 //! closest opponent in a say message (`OppPos`, sent only for a taker within 3 m) and the
 //! opponents' say messages.
 
@@ -231,6 +233,10 @@ pub struct WorldModel {
     /// `sense_body` to add to the ball if the server executed it ([`WorldModel::update`]).
     #[serde(default)]
     pub sent_kick: Option<SentKick>,
+    /// `[world] unseen_ball_stop`: between sights, a believed ball that rolls into the reach
+    /// of the opponent nearest to it stops (see [`WorldModel::update`]).
+    #[serde(default)]
+    pub unseen_ball_stop: bool,
 }
 
 /// A kick command as my world model keeps it until the next `sense_body` (`queuedCommands`):
@@ -255,6 +261,7 @@ impl WorldModel {
             confident_queries: false,
             change_info: false,
             sent_kick: None,
+            unseen_ball_stop: false,
         }
     }
 
@@ -292,10 +299,31 @@ impl WorldModel {
         self.phase == 0 && cycle % 3 == 1
     }
 
-    /// Moves every belief on by one cycle (objects keep their believed velocities).
-    fn predict(&mut self, p: &Params) {
+    /// Moves every belief on by one cycle (objects keep their believed velocities). With
+    /// `stop_for` (`[world] unseen_ball_stop`, a ball my own kick did not just move), the
+    /// framework's guess for the ball (tjpalmer/keepaway `WorldModelUpdate.cc`,
+    /// `updateDynamicObjectForNextCycle`): if it rolls into the kickable distance of the
+    /// confident opponent that was nearest to it, that opponent has it and it stops.
+    fn predict(&mut self, p: &Params, stop_for: Option<(Me, u64)>) {
+        let before = self.ball.pos;
         self.ball.pos += self.ball.vel;
         self.ball.vel *= p.ball_decay;
+        if let Some((me, cycle)) = stop_for {
+            let opponents: &[Belief] = match me {
+                Me::Keeper(_) => &self.takers,
+                Me::Taker(_) => &self.keepers,
+            };
+            let nearest = opponents
+                .iter()
+                .filter(|b| b.confidence(cycle) >= PLAYER_CONF)
+                .map(|b| ((b.pos - before).norm_squared(), b.pos))
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            if let Some((_, at)) = nearest
+                && (self.ball.pos - at).norm() < p.kickable_area()
+            {
+                self.ball.vel = V2::zeros();
+            }
+        }
         for b in self.keepers.iter_mut().chain(self.takers.iter_mut()) {
             b.pos += b.vel;
             b.vel *= p.player_decay;
@@ -305,14 +333,15 @@ impl WorldModel {
     /// This cycle's update for `me` from the true state `(ball, keepers, takers)` after the world
     /// stepped (`updateAfterSenseMessage`, then the `see`); after a [`WorldModel::commanded`]
     /// (`[world] sense_collision`), the collision check on `sense_body` of
-    /// `updateAgentAndBallAfterSense`. `kick_performed`: whether the server executed my last
-    /// command as a kick (the kick count of `sense_body`), for a [`WorldModel::kick_sent`].
+    /// `updateAgentAndBallAfterSense`. `last_kick`: whether my last command was a kick and,
+    /// if so, whether the server executed it (the kick count of `sense_body`), for a
+    /// [`WorldModel::kick_sent`] and the `unseen_ball_stop` guess.
     pub fn update(
         &mut self,
         p: &Params,
         me: Me,
         (ball, keepers, takers): (&Ball, &[Player], &[Player]),
-        (cycle, kick_performed): (u64, bool),
+        (cycle, last_kick): (u64, Option<bool>),
         rng: &mut Pcg64Mcg,
     ) {
         let c = cycle as i64;
@@ -320,8 +349,10 @@ impl WorldModel {
         // `updateAgentAndBallAfterSense`: a performed kick moves the ball on with the kick
         // (`updateBallAfterKick`, for a ball believed within kickable distance); otherwise
         // the ball rolls on by its believed velocity.
+        // With `own_kick = "sent"` a kick is in the ball already, performed or not.
+        let mut kicked = last_kick.is_some() && self.sent_kick.is_none();
         if let Some(k) = self.sent_kick.take()
-            && kick_performed
+            && last_kick == Some(true)
             && (self.ball.pos - k.me.pos).norm() < p.kickable_area()
         {
             let ball = Ball {
@@ -330,8 +361,10 @@ impl WorldModel {
                 accel: V2::zeros(),
             };
             self.ball.vel = kicked_vel(p, &k.me, &ball, self.ball.vel, k.power, k.dir);
+            kicked = true;
         }
-        self.predict(p);
+        let stop_for = (self.unseen_ball_stop && !kicked).then_some((me, cycle));
+        self.predict(p, stop_for);
         if let Some(expected) = self.expected.take() {
             self.sense_collision(p, me, expected, &self_pl, cycle);
         }
@@ -1195,7 +1228,7 @@ mod tests {
         };
         let mut m = WorldModel::new(3);
         let truth = (&ball, &keepers[..], &takers[..]);
-        m.update(&p, Me::Keeper(0), truth, (0, false), &mut rng);
+        m.update(&p, Me::Keeper(0), truth, (0, None), &mut rng);
         assert_eq!(m.keepers[0].pos, keepers[0].pos, "myself, exactly");
         assert!((m.ball.pos - ball.pos).norm() < 0.2 && m.ball.vel.x > 0.9);
         assert!((m.keepers[2].pos - keepers[2].pos).norm() < 0.6 && m.keepers[2].known);
@@ -1210,7 +1243,7 @@ mod tests {
         assert!(m.all_players_confident(2, 0));
         // Between sights the ball moves on by its believed velocity.
         let truth = (&ball, &keepers[..], &takers[..]);
-        m.update(&p, Me::Keeper(0), truth, (2, false), &mut rng);
+        m.update(&p, Me::Keeper(0), truth, (2, None), &mut rng);
         assert!((m.ball.pos.x - (3.0 + 1.0)).abs() < 0.2);
         m.wipe();
         assert_eq!(m.ball.confidence(3), 0.0);
@@ -1259,7 +1292,7 @@ mod tests {
             let mut rng = Pcg64Mcg::seed_from_u64(1);
             // Phase 1 has no sight at cycle 1: the belief is all there is.
             assert!(!m.sees(1));
-            m.update(&p, Me::Keeper(0), (&ball, &now, &[]), (1, false), &mut rng);
+            m.update(&p, Me::Keeper(0), (&ball, &now, &[]), (1, None), &mut rng);
             assert_eq!(m.expected, None);
             (m.ball.pos, m.ball.vel)
         };
@@ -1306,7 +1339,7 @@ mod tests {
                 &p,
                 Me::Keeper(0),
                 (&believed, &truth, &[]),
-                (1, performed),
+                (1, Some(performed)),
                 &mut rng,
             );
             assert_eq!(
@@ -1340,6 +1373,51 @@ mod tests {
         assert!((sent.ball.vel - kicked).norm() < 1e-12);
     }
 
+    /// `[world] unseen_ball_stop` (`updateDynamicObjectForNextCycle`): between sights, a believed
+    /// ball that rolls into the reach of the confident opponent nearest to it stops there; not
+    /// when my own performed kick just moved it, nor for an opponent I no longer trust, nor
+    /// with the option off.
+    #[test]
+    fn an_unseen_ball_stops_at_the_opponent_it_rolls_to() {
+        let p = Params::v15().noiseless();
+        let me = [Player::default()];
+        let ball = Ball::default();
+        let run = |stop: bool, taker_seen: i64, last_kick: Option<bool>| {
+            let mut m = WorldModel::new(1);
+            m.unseen_ball_stop = stop;
+            m.ball = Belief {
+                pos: v2(3.0, 0.0),
+                vel: v2(1.0, 0.0),
+                seen: 0,
+                vel_seen: 0,
+                ..Belief::default()
+            };
+            m.takers[0] = Belief {
+                pos: v2(4.5, 0.0),
+                seen: taker_seen,
+                ..Belief::default()
+            };
+            let mut rng = Pcg64Mcg::seed_from_u64(1);
+            assert!(!m.sees(1), "phase 1 has no sight at cycle 1");
+            m.update(
+                &p,
+                Me::Keeper(0),
+                (&ball, &me, &[]),
+                (1, last_kick),
+                &mut rng,
+            );
+            assert!((m.ball.pos - v2(4.0, 0.0)).norm() < 1e-12, "it rolls on");
+            m.ball.vel
+        };
+        assert_eq!(run(true, 0, None), V2::zeros());
+        let rolling = v2(p.ball_decay, 0.0);
+        assert!((run(false, 0, None) - rolling).norm() < 1e-12);
+        // A kick already in the ball (`own_kick = "sent"`): `updateBallAfterKick`'s turn.
+        assert!((run(true, 0, Some(true)) - rolling).norm() < 1e-12);
+        // The taker last seen 20 cycles ago is under the 0.88 confidence the query asks.
+        assert!((run(true, -19, None) - rolling).norm() < 1e-12);
+    }
+
     /// `[world] own_body = "dead-reckoned"`: after a turn, a cycle without a sight keeps the
     /// body the command should have given (no noise), and the sensed velocity turns with it; a
     /// sight puts the true body back.
@@ -1359,34 +1437,16 @@ mod tests {
         // Phase 1 has no sight at cycle 1 and one at cycle 2.
         let mut m = WorldModel::new(1);
         m.steered(&p, &before, turn);
-        m.update(
-            &p,
-            Me::Keeper(0),
-            (&ball, &truth, &[]),
-            (1, false),
-            &mut rng,
-        );
+        m.update(&p, Me::Keeper(0), (&ball, &truth, &[]), (1, None), &mut rng);
         assert!((m.keepers[0].body - believed).abs() < 1e-12);
         let sensed = rotate(v2(0.1, 0.0), 0.1 * believed);
         assert!((m.keepers[0].vel - sensed).norm() < 1e-12);
         m.steered(&p, &truth[0], turn);
-        m.update(
-            &p,
-            Me::Keeper(0),
-            (&ball, &truth, &[]),
-            (2, false),
-            &mut rng,
-        );
+        m.update(&p, Me::Keeper(0), (&ball, &truth, &[]), (2, None), &mut rng);
         assert_eq!(m.keepers[0].body, truth[0].body);
         // Without `steered` (own_body = "exact") the body is always the true one.
         let mut exact = WorldModel::new(1);
-        exact.update(
-            &p,
-            Me::Keeper(0),
-            (&ball, &truth, &[]),
-            (1, false),
-            &mut rng,
-        );
+        exact.update(&p, Me::Keeper(0), (&ball, &truth, &[]), (1, None), &mut rng);
         assert_eq!(exact.keepers[0].body, truth[0].body);
     }
 

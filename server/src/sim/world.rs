@@ -160,6 +160,7 @@ impl World {
         for m in self.models.iter_mut() {
             m.confident_queries = confident;
             m.change_info = change_info;
+            m.unseen_ball_stop = self.config.unseen_ball_stop;
         }
     }
 
@@ -397,12 +398,12 @@ impl World {
                 m.wipe();
             }
             let truth = (&*ball, keepers, takers);
-            let kick_performed = counted[i] && matches!(commands[i], Command::Kick { .. });
+            let last_kick = matches!(commands[i], Command::Kick { .. }).then_some(counted[i]);
             m.update(
                 p,
                 who(i),
                 truth,
-                (*cycle, kick_performed),
+                (*cycle, last_kick),
                 &mut streams.perception,
             );
         }
