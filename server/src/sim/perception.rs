@@ -348,8 +348,8 @@ impl WorldModel {
         let self_pl = me.body_in(keepers, takers);
         // `updateAgentAndBallAfterSense`: a performed kick moves the ball on with the kick
         // (`updateBallAfterKick`, for a ball believed within kickable distance); otherwise
-        // the ball rolls on by its believed velocity.
-        // With `own_kick = "sent"` a kick is in the ball already, performed or not.
+        // the ball rolls on by its believed velocity. With `own_kick = "sent"` the kick is in
+        // the believed ball already, performed or not.
         let mut kicked = last_kick.is_some() && self.sent_kick.is_none();
         if let Some(k) = self.sent_kick.take()
             && last_kick == Some(true)
