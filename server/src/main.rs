@@ -6,7 +6,7 @@ use aarl_server::Profile;
 use aarl_server::run::standalone::{self, StandaloneOptions};
 use aarl_server::sim::config::{
     FollowThrough, InterceptModel, OwnBody, OwnKick, Perception, PlayerQueries, SeePhases,
-    SeenVelocity,
+    SeenVelocity, UnseenPlayers,
 };
 use clap::Parser;
 use std::path::PathBuf;
@@ -81,17 +81,25 @@ struct Cli {
     /// true one to 0.01 m and 1°, the simulator the committed results were made with).
     #[arg(long, default_value = "change-info", value_parser = parse_kebab::<SeenVelocity>)]
     seen_velocity: SeenVelocity,
-    /// When a hand-coded player's own kick goes into its believed ball: sent (every kick at
-    /// once, the default, which the committed results were made with) or performed (at the
-    /// next sense_body, only when the server executed it, as the framework's world model).
-    #[arg(long, default_value = "sent", value_parser = parse_kebab::<OwnKick>)]
+    /// When a hand-coded player's own kick goes into its believed ball: performed (at the next
+    /// sense_body, only when the server executed it, as the framework's world model; the
+    /// default since 2026-12-24) or sent (every kick at once, the simulator the committed
+    /// results were made with).
+    #[arg(long, default_value = "performed", value_parser = parse_kebab::<OwnKick>)]
     own_kick: OwnKick,
     /// The framework's guess for an unseen ball in the hand-coded players' world models
     /// (updateDynamicObjectForNextCycle): it stops when it rolls into the reach of the opponent
-    /// nearest to it. false (the default; a bare --unseen-ball-stop means true) or true.
-    #[arg(long, value_name = "BOOL", default_value_t = false, num_args = 0..=1,
+    /// nearest to it. true (the default since 2026-12-24; a bare --unseen-ball-stop too) or
+    /// false (the simulator the committed results were made with).
+    #[arg(long, value_name = "BOOL", default_value_t = true, num_args = 0..=1,
           default_missing_value = "true", action = clap::ArgAction::Set)]
     unseen_ball_stop: bool,
+    /// How the hand-coded players' world models move the others between sights: guessed (as the
+    /// framework's updateDynamicObjectForNextCycle does; the default since 2026-12-24) or
+    /// rolled (by their believed velocities, the simulator the committed results were made
+    /// with).
+    #[arg(long, default_value = "guessed", value_parser = parse_kebab::<UnseenPlayers>)]
+    unseen_players: UnseenPlayers,
     /// Also write a cycle-by-cycle trace (the format of the reference rcssserver trace) here.
     #[arg(long)]
     trace: Option<PathBuf>,
@@ -222,6 +230,7 @@ fn main() -> ExitCode {
         seen_velocity: cli.seen_velocity,
         own_kick: cli.own_kick,
         unseen_ball_stop: cli.unseen_ball_stop,
+        unseen_players: cli.unseen_players,
         trace: cli.trace,
         record: cli.record,
         episode_timeout: cli.timeout,

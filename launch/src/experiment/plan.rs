@@ -811,33 +811,35 @@ mod tests {
         }
     }
 
-    /// `[world] follow_through` and `sense_collision` of each series of a shipped experiment
-    /// (`None` where the series leaves the default).
-    /// Per series of a shipped preset: its world's `follow_through`, `sense_collision` and
-    /// `seen_velocity`, where it sets them.
-    fn shipped_worlds(
-        name: &str,
-        text: &str,
-    ) -> Vec<(Option<String>, Option<bool>, Option<String>)> {
+    /// The `[world]` settings of each series of a shipped preset that pin an older simulator,
+    /// where the series sets them (`None` where it leaves the default).
+    #[derive(Debug, Default)]
+    struct ShippedWorld {
+        follow_through: Option<String>,
+        sense_collision: Option<bool>,
+        seen_velocity: Option<String>,
+        own_kick: Option<String>,
+        unseen_ball_stop: Option<bool>,
+        unseen_players: Option<String>,
+    }
+
+    fn shipped_worlds(name: &str, text: &str) -> Vec<ShippedWorld> {
         parse(text, name, "t", Overrides::default())
             .unwrap()
             .series
             .iter()
             .map(|s| {
                 let world = s.config.get("world");
-                let text = |key: &str| {
-                    world
-                        .and_then(|w| w.get(key))
-                        .and_then(|v| v.as_str())
-                        .map(str::to_string)
-                };
-                (
-                    text("follow_through"),
-                    world
-                        .and_then(|w| w.get("sense_collision"))
-                        .and_then(|v| v.as_bool()),
-                    text("seen_velocity"),
-                )
+                let get = |key: &str| world.and_then(|w| w.get(key));
+                let text = |key: &str| get(key).and_then(|v| v.as_str()).map(str::to_string);
+                ShippedWorld {
+                    follow_through: text("follow_through"),
+                    sense_collision: get("sense_collision").and_then(|v| v.as_bool()),
+                    seen_velocity: text("seen_velocity"),
+                    own_kick: text("own_kick"),
+                    unseen_ball_stop: get("unseen_ball_stop").and_then(|v| v.as_bool()),
+                    unseen_players: text("unseen_players"),
+                }
             })
             .collect()
     }
@@ -845,9 +847,9 @@ mod tests {
     #[test]
     fn presets_run_the_simulator_their_committed_results_were_made_with() {
         // None pins the simulator before 2026-12-16 (rank follow-through, collision check), and
-        // none the seen velocities rounded before 2026-12-22: every committed result is on
-        // today's default (change info), regenerated 2026-12-23 and -24.
-        for (name, text) in [
+        // none the seen velocities rounded before 2026-12-22 (every committed result was
+        // regenerated on change info on 2026-12-23 and -24).
+        let all = [
             ("fig4-2", FIG4_2),
             ("fig4-3", FIG4_3),
             ("baselines", BASELINES),
@@ -857,21 +859,50 @@ mod tests {
             ("tables", TABLES),
             ("tables-4t", TABLES_4T),
             ("comms", COMMS),
-        ] {
-            for (follow, collision, seen) in shipped_worlds(name, text) {
-                assert!(matches!(follow.as_deref(), None | Some("rank")), "{name}");
-                assert!(matches!(collision, None | Some(true)), "{name}");
+        ];
+        for (name, text) in all {
+            for w in shipped_worlds(name, text) {
+                assert!(
+                    matches!(w.follow_through.as_deref(), None | Some("rank")),
+                    "{name}"
+                );
+                assert!(matches!(w.sense_collision, None | Some(true)), "{name}");
                 // An unpinned series runs the default.
                 assert_eq!(
-                    seen.as_deref().unwrap_or("change-info"),
+                    w.seen_velocity.as_deref().unwrap_or("change-info"),
                     "change-info",
                     "{name}"
                 );
             }
         }
         // The simulator ablation varies the old settings on purpose, on today's seen velocities.
-        for (_, _, seen) in shipped_worlds("ablation-simulator", ABLATION_SIMULATOR) {
-            assert_eq!(seen, None, "ablation-simulator");
+        for w in shipped_worlds("ablation-simulator", ABLATION_SIMULATOR) {
+            assert_eq!(w.seen_velocity, None, "ablation-simulator");
+        }
+        // The framework's own-kick bookkeeping and its guesses for what a player does not see
+        // (the default since 2026-12-24): the presets regenerated since run it, every other one
+        // pins the simulator before until its results are regenerated.
+        let regenerated = ["fig4-2", "fig4-3"];
+        for (name, text) in all
+            .into_iter()
+            .chain([("ablation-simulator", ABLATION_SIMULATOR)])
+        {
+            for w in shipped_worlds(name, text) {
+                let pinned = (
+                    w.own_kick.as_deref(),
+                    w.unseen_ball_stop,
+                    w.unseen_players.as_deref(),
+                );
+                if regenerated.contains(&name) {
+                    assert_eq!(pinned, (None, None, None), "{name} runs today's default");
+                } else {
+                    assert_eq!(
+                        pinned,
+                        (Some("sent"), Some(false), Some("rolled")),
+                        "{name} pins the simulator its results were made with"
+                    );
+                }
+            }
         }
     }
 

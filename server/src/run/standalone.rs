@@ -5,7 +5,7 @@ use crate::run::episodes::{Summary, write_json_atomic};
 use crate::run::serve::{ServeError, ServeSetup, serve_session};
 use crate::sim::config::{
     FollowThrough, InterceptModel, ObservationMode, OwnBody, OwnKick, Perception, PlayerQueries,
-    SeePhases, SeenVelocity, TakerControl, WorldConfig,
+    SeePhases, SeenVelocity, TakerControl, UnseenPlayers, WorldConfig,
 };
 use crate::sim::params::Profile;
 use std::path::{Path, PathBuf};
@@ -33,6 +33,7 @@ pub struct StandaloneOptions {
     pub seen_velocity: SeenVelocity,
     pub own_kick: OwnKick,
     pub unseen_ball_stop: bool,
+    pub unseen_players: UnseenPlayers,
     pub episode_timeout: Option<u64>,
     /// Write a cycle-by-cycle trace here (the reference trace's format).
     pub trace: Option<PathBuf>,
@@ -59,6 +60,7 @@ impl StandaloneOptions {
             seen_velocity: self.seen_velocity,
             own_kick: self.own_kick,
             unseen_ball_stop: self.unseen_ball_stop,
+            unseen_players: self.unseen_players,
             episode_timeout: self.episode_timeout,
             taker_control: TakerControl::Keepaway,
             observation: ObservationMode::Exact,

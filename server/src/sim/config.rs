@@ -78,10 +78,13 @@ pub struct WorldConfig {
     /// The framework's guess for a ball it does not see (tjpalmer/keepaway
     /// `WorldModelUpdate.cc`, `updateDynamicObjectForNextCycle`): in a hand-coded player's world
     /// model, a believed ball that rolls into the kickable distance of the confident opponent
-    /// nearest to it stops there, as if that opponent had it. Off by default (the committed
-    /// results were made without it; a sighted ball's stop rule of `calculateStateBall` is
-    /// always on).
+    /// nearest to it stops there, as if that opponent had it. On by default since 2026-12-24
+    /// (false is the simulator the committed results were made with; a sighted ball's stop
+    /// rule of `calculateStateBall` is always on).
     pub unseen_ball_stop: bool,
+    /// How a hand-coded player's world model moves the other players between sights (see
+    /// [`UnseenPlayers`]).
+    pub unseen_players: UnseenPlayers,
     /// Optional episode time limit in cycles (off in the server).
     pub episode_timeout: Option<u64>,
     pub taker_control: TakerControl,
@@ -220,9 +223,8 @@ pub enum SeenVelocity {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum OwnKick {
-    /// Every kick it sends, at once, whether or not the server executes it: the simulator the
-    /// committed results were made with (the default until the results are regenerated).
-    #[default]
+    /// Every kick it sends, at once, whether or not the server executes it: the simulator
+    /// before 2026-12-24, which the committed results were made with (their presets pin it).
     Sent,
     /// As the framework's world model (tjpalmer/keepaway `WorldModelUpdate.cc`,
     /// `updateAgentAndBallAfterSense` and `updateBallAfterKick`): at the next `sense_body`, and
@@ -230,8 +232,25 @@ pub enum OwnKick {
     /// rcssserver's `Player::kick` raises only for a kickable ball) and the believed ball was
     /// within kickable distance; otherwise the believed ball rolls on by its own velocity. A
     /// kick at a ball that a teammate or an opponent has just moved out of reach then leaves
-    /// no phantom kick in the belief.
+    /// no phantom kick in the belief. The default since 2026-12-24.
+    #[default]
     Performed,
+}
+
+/// How a hand-coded player's world model moves the other players it does not see.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum UnseenPlayers {
+    /// Every belief rolls on by its believed velocity: the simulator before 2026-12-24, which
+    /// the committed results were made with (their presets pin it).
+    Rolled,
+    /// As the framework guesses (tjpalmer/keepaway `WorldModelUpdate.cc`,
+    /// `updateDynamicObjectForNextCycle` for the confident players): teammates roll on, except
+    /// teammate 1; the opponent fastest to the ball steps 0.3 m towards it; the other opponents
+    /// step 0.25 or 0.5 m along the x axis the way the ball goes; unconfident entries stay.
+    /// The default since 2026-12-24.
+    #[default]
+    Guessed,
 }
 
 /// The keeper hold threshold of keepaway_orla (the default; keepaway 0.6 holds at 5 m).
@@ -254,7 +273,8 @@ impl Default for WorldConfig {
             player_queries: PlayerQueries::default(),
             seen_velocity: SeenVelocity::default(),
             own_kick: OwnKick::default(),
-            unseen_ball_stop: false,
+            unseen_ball_stop: true,
+            unseen_players: UnseenPlayers::default(),
             episode_timeout: None,
             taker_control: TakerControl::Learning,
             observation: ObservationMode::Exact,
@@ -344,12 +364,18 @@ mod tests {
         );
         let c: WorldConfig = toml::from_str("seen_velocity = \"rounded\"").unwrap();
         assert_eq!(c.seen_velocity, SeenVelocity::Rounded);
-        assert_eq!(WorldConfig::default().own_kick, OwnKick::Sent);
-        let c: WorldConfig = toml::from_str("own_kick = \"performed\"").unwrap();
-        assert_eq!(c.own_kick, OwnKick::Performed);
-        assert!(!WorldConfig::default().unseen_ball_stop);
-        let c: WorldConfig = toml::from_str("unseen_ball_stop = true").unwrap();
-        assert!(c.unseen_ball_stop);
+        assert_eq!(WorldConfig::default().own_kick, OwnKick::Performed);
+        let c: WorldConfig = toml::from_str("own_kick = \"sent\"").unwrap();
+        assert_eq!(c.own_kick, OwnKick::Sent);
+        assert!(WorldConfig::default().unseen_ball_stop);
+        let c: WorldConfig = toml::from_str("unseen_ball_stop = false").unwrap();
+        assert!(!c.unseen_ball_stop);
+        assert_eq!(
+            WorldConfig::default().unseen_players,
+            UnseenPlayers::Guessed
+        );
+        let c: WorldConfig = toml::from_str("unseen_players = \"rolled\"").unwrap();
+        assert_eq!(c.unseen_players, UnseenPlayers::Rolled);
         let err = toml::from_str::<WorldConfig>("follow_through = \"id\"").unwrap_err();
         assert!(err.to_string().contains("follow_through"), "{err}");
     }

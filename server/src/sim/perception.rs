@@ -30,11 +30,12 @@
 //!   (`processNewObjectInfo`); the rest go to `mapUnknownPlayers`: the nearest confident
 //!   entry within 7.5 m that the player could have reached, else the first free entry of its
 //!   team, and one without a team is an opponent when near or far beyond every candidate.
-//! - **Between sights** (`WorldModel::updateAfterSenseMessage`): objects move on by their
-//!   believed velocity; the player's own kick is added to the ball (`processLastCommand`), as
-//!   sent or, with `[world] own_kick = "performed"`, only once the server executed it; with
-//!   `[world] unseen_ball_stop` a ball that rolls to the nearest opponent stops there
-//!   (`updateDynamicObjectForNextCycle`).
+//! - **Between sights** (`WorldModel::updateAfterSenseMessage`): the player's own kick goes
+//!   into the ball only once the server executed it (`processLastCommand`; `[world] own_kick =
+//!   "performed"`, the default; `"sent"` adds it at once); the ball rolls on by its believed
+//!   velocity and stops if it rolls to the nearest opponent, and the other players move as the
+//!   framework guesses (`updateDynamicObjectForNextCycle`; `[world] unseen_ball_stop` and
+//!   `unseen_players = "guessed"`, the defaults; without them every belief rolls on).
 //! - **Hearing** (`KeepawayPlayer::makeSayMessage`, `WMBallInfo::process`, `hear_max = 1`):
 //!   each cycle a player hears one teammate within 50 m (`audio_cut_dist`), after its own
 //!   decision (rcssserver passes a `say` on when it arrives): the ball the sender saw this cycle
@@ -54,8 +55,8 @@
 //!   the next `see`.
 //!
 //! Not modelled: the observer's own position error (it triangulates from flags at 0.01 steps),
-//! body directions of others beyond what the `see` gives, the framework's guesses of how unseen
-//! opponents move (`updateDynamicObjectForNextCycle`; measured neutral, docs/fidelity.md), the
+//! body directions of others beyond what the `see` gives, the framework's own intercept
+//! features for the fastest opponent of its guesses (ours: [`interception_cycles_within`]), the
 //! closest opponent in a say message (`OppPos`, sent only for a taker within 3 m) and the
 //! opponents' say messages.
 
@@ -65,6 +66,7 @@ use crate::sim::geom::{V2, dir, norm_angle, polar, rotate};
 use crate::sim::observe::{change_info_velocity, quantize_point, quantize_velocity};
 use crate::sim::params::Params;
 use crate::sim::physics::{Ball, Player};
+use crate::sim::prediction::{HORIZON, UNREACHABLE, interception_cycles_within};
 use crate::sim::skills;
 use aarl_protocol::{MAX_KEEPERS, MAX_TAKERS};
 use rand::RngExt;
@@ -199,6 +201,13 @@ impl Me {
             Me::Taker(t) => takers[t],
         }
     }
+
+    /// My index on my own side.
+    fn index(self) -> usize {
+        match self {
+            Me::Keeper(i) | Me::Taker(i) => i,
+        }
+    }
 }
 
 /// One player's world model.
@@ -237,6 +246,10 @@ pub struct WorldModel {
     /// of the opponent nearest to it stops (see [`WorldModel::update`]).
     #[serde(default)]
     pub unseen_ball_stop: bool,
+    /// `[world] unseen_players = "guessed"`: between sights, the other players move as the
+    /// framework guesses (see [`WorldModel::guess_players`]).
+    #[serde(default)]
+    pub guess_players: bool,
 }
 
 /// A kick command as my world model keeps it until the next `sense_body` (`queuedCommands`):
@@ -262,6 +275,7 @@ impl WorldModel {
             change_info: false,
             sent_kick: None,
             unseen_ball_stop: false,
+            guess_players: false,
         }
     }
 
@@ -299,16 +313,17 @@ impl WorldModel {
         self.phase == 0 && cycle % 3 == 1
     }
 
-    /// Moves every belief on by one cycle (objects keep their believed velocities). With
-    /// `stop_for` (`[world] unseen_ball_stop`, a ball my own kick did not just move), the
+    /// Moves every belief on by one cycle (objects keep their believed velocities, or with
+    /// `[world] unseen_players = "guessed"` move as [`WorldModel::guess_players`] says). With
+    /// `ball_stop` (`[world] unseen_ball_stop`, a ball my own kick did not just move), the
     /// framework's guess for the ball (tjpalmer/keepaway `WorldModelUpdate.cc`,
     /// `updateDynamicObjectForNextCycle`): if it rolls into the kickable distance of the
     /// confident opponent that was nearest to it, that opponent has it and it stops.
-    fn predict(&mut self, p: &Params, stop_for: Option<(Me, u64)>) {
+    fn predict(&mut self, p: &Params, (me, cycle): (Me, u64), ball_stop: bool) {
         let before = self.ball.pos;
         self.ball.pos += self.ball.vel;
         self.ball.vel *= p.ball_decay;
-        if let Some((me, cycle)) = stop_for {
+        if ball_stop {
             let opponents: &[Belief] = match me {
                 Me::Keeper(_) => &self.takers,
                 Me::Taker(_) => &self.keepers,
@@ -324,8 +339,91 @@ impl WorldModel {
                 self.ball.vel = V2::zeros();
             }
         }
-        for b in self.keepers.iter_mut().chain(self.takers.iter_mut()) {
-            b.pos += b.vel;
+        match self.guess_players {
+            true => self.guess_players(p, me, cycle),
+            false => {
+                for b in self.keepers.iter_mut().chain(self.takers.iter_mut()) {
+                    b.pos += b.vel;
+                    b.vel *= p.player_decay;
+                }
+            }
+        }
+    }
+
+    /// The framework's guesses of how the other players move between sights (tjpalmer/keepaway
+    /// `WorldModelUpdate.cc`, `updateAfterSenseMessage` over the confident players, then
+    /// `updateDynamicObjectForNextCycle` for one cycle): an entry under confidence 0.88 stays
+    /// where it is; a teammate rolls on by its velocity, except teammate 1, who stays; the
+    /// opponent fastest to the (already moved) ball steps 0.3 m towards it; every other
+    /// opponent steps 0.25 m (0.5 m when the ball moves faster than 1 m/cycle that way) along
+    /// my half-field frame's x axis, the way the ball moves in x, or back when it does not
+    /// move forward; opponents' velocities decay. The fastest opponent is the one with the
+    /// fewest cycles by [`interception_cycles_within`] on my beliefs (the framework asks
+    /// `getFastestInSetTo`, which runs its own intercept features), ties to the highest number.
+    fn guess_players(&mut self, p: &Params, me: Me, cycle: u64) {
+        let ok = |b: &Belief| b.confidence(cycle) >= PLAYER_CONF;
+        let (mut path, mut v) = ([self.ball.pos; HORIZON + 1], self.ball.vel);
+        for i in 1..=HORIZON {
+            path[i] = path[i - 1] + v;
+            v *= p.ball_decay;
+        }
+        let (mates, opponents, frame_x) = match me {
+            Me::Keeper(_) => (&mut self.keepers[..], &mut self.takers[..], 1.0),
+            Me::Taker(_) => (&mut self.takers[..], &mut self.keepers[..], -1.0),
+        };
+        let mine = me.index();
+        for (j, b) in mates.iter_mut().enumerate() {
+            if j != 0 && j != mine && ok(b) {
+                b.pos += b.vel;
+                b.vel *= p.player_decay;
+            }
+        }
+        // Nearest first, so each later search need not look past the best so far (the result is
+        // the same as asking everybody to the horizon); ties go to the highest number.
+        let mut order = [(0usize, 0.0f64); MAX_KEEPERS];
+        let mut n = 0;
+        for (j, b) in opponents.iter().enumerate().filter(|(_, b)| ok(b)) {
+            order[n] = (j, (b.pos - self.ball.pos).norm_squared());
+            n += 1;
+        }
+        order[..n].sort_unstable_by(|a, b| a.1.total_cmp(&b.1));
+        let mut fastest = (None::<usize>, UNREACHABLE);
+        for &(j, _) in &order[..n] {
+            let b = &opponents[j];
+            let body = Player {
+                pos: b.pos,
+                vel: b.vel,
+                body: b.body,
+                ..Player::default()
+            };
+            let limit = if fastest.1 == UNREACHABLE {
+                HORIZON
+            } else {
+                fastest.1 as usize
+            };
+            let cycles = interception_cycles_within(p, &body, &path, limit);
+            let better = cycles < fastest.1
+                || (cycles == fastest.1
+                    && cycles != UNREACHABLE
+                    && fastest.0.is_some_and(|f| j > f));
+            if better {
+                fastest = (Some(j), cycles);
+            }
+        }
+        let ball_x = frame_x * self.ball.vel.x;
+        let step = if ball_x > 0.0 {
+            if ball_x > 1.0 { 0.5 } else { 0.25 }
+        } else if ball_x < -1.0 {
+            -0.5
+        } else {
+            -0.25
+        };
+        for (j, b) in opponents.iter_mut().enumerate().filter(|(_, b)| ok(b)) {
+            if fastest.0 == Some(j) {
+                b.pos += polar(0.3, dir(self.ball.pos - b.pos));
+            } else {
+                b.pos.x += frame_x * step;
+            }
             b.vel *= p.player_decay;
         }
     }
@@ -363,8 +461,7 @@ impl WorldModel {
             self.ball.vel = kicked_vel(p, &k.me, &ball, self.ball.vel, k.power, k.dir);
             kicked = true;
         }
-        let stop_for = (self.unseen_ball_stop && !kicked).then_some((me, cycle));
-        self.predict(p, stop_for);
+        self.predict(p, (me, cycle), self.unseen_ball_stop && !kicked);
         if let Some(expected) = self.expected.take() {
             self.sense_collision(p, me, expected, &self_pl, cycle);
         }
@@ -1416,6 +1513,76 @@ mod tests {
         assert!((run(true, 0, Some(true)) - rolling).norm() < 1e-12);
         // The taker last seen 20 cycles ago is under the 0.88 confidence the query asks.
         assert!((run(true, -19, None) - rolling).norm() < 1e-12);
+    }
+
+    /// `[world] unseen_players = "guessed"` (`updateDynamicObjectForNextCycle`): between
+    /// sights, keeper 1 stays, another teammate rolls on, the opponent fastest to the ball steps
+    /// 0.3 m towards it, the others 0.25 m along x the way the ball goes (the takers' frame is
+    /// mirrored), and an entry under confidence 0.88 stays where it is.
+    #[test]
+    fn unseen_players_move_as_the_framework_guesses() {
+        let p = Params::v15().noiseless();
+        let ball = Ball::default();
+        let belief = |x: f64, y: f64, vx: f64, seen: i64| Belief {
+            pos: v2(x, y),
+            vel: v2(vx, 0.0),
+            seen,
+            vel_seen: seen,
+            ..Belief::default()
+        };
+        let run = |me: Me| {
+            let mut m = WorldModel::new(1);
+            m.guess_players = true;
+            m.ball = Belief {
+                vel: v2(0.5, 0.0),
+                ..belief(0.0, 0.0, 0.5, 0)
+            };
+            m.keepers[0] = belief(-5.0, 6.0, 0.4, 0);
+            m.keepers[1] = belief(-5.0, -5.0, 0.4, 0);
+            m.keepers[2] = belief(-8.0, 0.0, 0.4, 0);
+            m.takers[0] = belief(3.0, 0.0, 0.4, 0);
+            m.takers[1] = belief(10.0, 10.0, 0.4, 0);
+            m.takers[2] = belief(12.0, 0.0, 0.4, -19);
+            let mut rng = Pcg64Mcg::seed_from_u64(1);
+            assert!(!m.sees(1), "phase 1 has no sight at cycle 1");
+            let keepers = [Player::at(-8.0, 0.0); 3];
+            let takers = [Player::at(12.0, 0.0); 3];
+            m.update(&p, me, (&ball, &keepers, &takers), (1, None), &mut rng);
+            m
+        };
+        let close = |a: V2, b: V2| (a - b).norm() < 1e-9;
+        // A keeper (keeper 3): its teammates and the takers.
+        let m = run(Me::Keeper(2));
+        assert!(close(m.keepers[0].pos, v2(-5.0, 6.0)), "keeper 1 stays");
+        assert!(
+            close(m.keepers[1].pos, v2(-4.6, -5.0)),
+            "a teammate rolls on"
+        );
+        assert!(close(
+            m.takers[0].pos,
+            v2(3.0, 0.0) + polar(0.3, dir(v2(0.5, 0.0) - v2(3.0, 0.0)))
+        ));
+        assert!(close(m.takers[0].vel, v2(0.4 * p.player_decay, 0.0)));
+        assert!(
+            close(m.takers[1].pos, v2(10.25, 10.0)),
+            "along the ball's x"
+        );
+        assert!(
+            close(m.takers[2].pos, v2(12.0, 0.0)),
+            "unconfident: left alone"
+        );
+        // A taker: the keepers are its opponents (keeper 2 the fastest to the ball), and its x
+        // axis points the other way: the ball goes back in its frame, so the others step back
+        // there, which is with the ball in global x.
+        let m = run(Me::Taker(1));
+        assert!(close(m.takers[0].pos, v2(3.0, 0.0)), "taker 1 stays");
+        let towards = dir(v2(0.5, 0.0) - v2(-5.0, -5.0));
+        assert!(close(
+            m.keepers[1].pos,
+            v2(-5.0, -5.0) + polar(0.3, towards)
+        ));
+        assert!(close(m.keepers[0].pos, v2(-4.75, 6.0)));
+        assert!(close(m.keepers[2].pos, v2(-7.75, 0.0)));
     }
 
     /// `[world] own_body = "dead-reckoned"`: after a turn, a cycle without a sight keeps the

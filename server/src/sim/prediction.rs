@@ -125,6 +125,17 @@ pub fn interception_cycles(p: &Params, me: &Player, ball_pos: &[V2; HORIZON + 1]
     interception_cycles_with(p, &DashTable::new(p), me, ball_pos, HORIZON)
 }
 
+/// [`interception_cycles`] looking no further than `max_cycles` (≤ [`HORIZON`]): a search
+/// that only needs to know whether a player beats a known number of cycles can stop there.
+pub fn interception_cycles_within(
+    p: &Params,
+    me: &Player,
+    ball_pos: &[V2; HORIZON + 1],
+    max_cycles: usize,
+) -> u32 {
+    interception_cycles_with(p, &DashTable::new(p), me, ball_pos, max_cycles.min(HORIZON))
+}
+
 /// [`interception_cycles`] looking no further than `max_cycles`.
 fn interception_cycles_with(
     p: &Params,

@@ -7,7 +7,7 @@
 use crate::sim::commands::{self, Command};
 use crate::sim::config::{
     ActionError, ConfigError, InterceptModel, ObservationMode, OwnBody, OwnKick, Perception,
-    PlayerQueries, SeePhases, SeenVelocity, TakerControl, WorldConfig,
+    PlayerQueries, SeePhases, SeenVelocity, TakerControl, UnseenPlayers, WorldConfig,
 };
 use crate::sim::geom::V2;
 use crate::sim::keepers::{self, KeeperMemory, KeeperView};
@@ -161,6 +161,7 @@ impl World {
             m.confident_queries = confident;
             m.change_info = change_info;
             m.unseen_ball_stop = self.config.unseen_ball_stop;
+            m.guess_players = self.config.unseen_players == UnseenPlayers::Guessed;
         }
     }
 
