@@ -238,8 +238,12 @@ pub struct WorldModel {
     /// rcssserver's change info (see [`WorldModel::see`]).
     #[serde(default)]
     pub change_info: bool,
-    /// `[world] own_kick = "performed"`: the kick I sent this cycle, for the next
-    /// `sense_body` to add to the ball if the server executed it ([`WorldModel::update`]).
+    /// `[world] own_kick = "performed"`: my kicks wait for the next `sense_body`
+    /// ([`WorldModel::kicked`]).
+    #[serde(default)]
+    pub performed_kicks: bool,
+    /// With `performed_kicks`, the kick I sent this cycle, for the next `sense_body` to add to
+    /// the ball if the server executed it ([`WorldModel::update`]).
     #[serde(default)]
     pub sent_kick: Option<SentKick>,
     /// `[world] unseen_ball_stop`: between sights, a believed ball that rolls into the reach
@@ -247,7 +251,7 @@ pub struct WorldModel {
     #[serde(default)]
     pub unseen_ball_stop: bool,
     /// `[world] unseen_players = "guessed"`: between sights, the other players move as the
-    /// framework guesses (see [`WorldModel::guess_players`]).
+    /// framework guesses (see [`WorldModel::guess_moves`]).
     #[serde(default)]
     pub guess_players: bool,
 }
@@ -273,6 +277,7 @@ impl WorldModel {
             body_after: None,
             confident_queries: false,
             change_info: false,
+            performed_kicks: false,
             sent_kick: None,
             unseen_ball_stop: false,
             guess_players: false,
@@ -314,7 +319,7 @@ impl WorldModel {
     }
 
     /// Moves every belief on by one cycle (objects keep their believed velocities, or with
-    /// `[world] unseen_players = "guessed"` move as [`WorldModel::guess_players`] says). With
+    /// `[world] unseen_players = "guessed"` move as [`WorldModel::guess_moves`] says). With
     /// `ball_stop` (`[world] unseen_ball_stop`, a ball my own kick did not just move), the
     /// framework's guess for the ball (tjpalmer/keepaway `WorldModelUpdate.cc`,
     /// `updateDynamicObjectForNextCycle`): if it rolls into the kickable distance of the
@@ -339,13 +344,12 @@ impl WorldModel {
                 self.ball.vel = V2::zeros();
             }
         }
-        match self.guess_players {
-            true => self.guess_players(p, me, cycle),
-            false => {
-                for b in self.keepers.iter_mut().chain(self.takers.iter_mut()) {
-                    b.pos += b.vel;
-                    b.vel *= p.player_decay;
-                }
+        if self.guess_players {
+            self.guess_moves(p, me, cycle);
+        } else {
+            for b in self.keepers.iter_mut().chain(self.takers.iter_mut()) {
+                b.pos += b.vel;
+                b.vel *= p.player_decay;
             }
         }
     }
@@ -360,7 +364,7 @@ impl WorldModel {
     /// move forward; opponents' velocities decay. The fastest opponent is the one with the
     /// fewest cycles by [`interception_cycles_within`] on my beliefs (the framework asks
     /// `getFastestInSetTo`, which runs its own intercept features), ties to the highest number.
-    fn guess_players(&mut self, p: &Params, me: Me, cycle: u64) {
+    fn guess_moves(&mut self, p: &Params, me: Me, cycle: u64) {
         let ok = |b: &Belief| b.confidence(cycle) >= PLAYER_CONF;
         let (mut path, mut v) = ([self.ball.pos; HORIZON + 1], self.ball.vel);
         for i in 1..=HORIZON {
@@ -433,7 +437,7 @@ impl WorldModel {
     /// (`[world] sense_collision`), the collision check on `sense_body` of
     /// `updateAgentAndBallAfterSense`. `last_kick`: whether my last command was a kick and,
     /// if so, whether the server executed it (the kick count of `sense_body`), for a
-    /// [`WorldModel::kick_sent`] and the `unseen_ball_stop` guess.
+    /// [`WorldModel::kicked`] and the `unseen_ball_stop` guess.
     pub fn update(
         &mut self,
         p: &Params,
@@ -448,7 +452,7 @@ impl WorldModel {
         // (`updateBallAfterKick`, for a ball believed within kickable distance); otherwise
         // the ball rolls on by its believed velocity. With `own_kick = "sent"` the kick is in
         // the believed ball already, performed or not.
-        let mut kicked = last_kick.is_some() && self.sent_kick.is_none();
+        let mut kicked = last_kick.is_some() && !self.performed_kicks;
         if let Some(k) = self.sent_kick.take()
             && last_kick == Some(true)
             && (self.ball.pos - k.me.pos).norm() < p.kickable_area()
@@ -993,20 +997,19 @@ impl WorldModel {
     }
 
     /// My own kick (`dir` in degrees from the body, as in the command), known from the command
-    /// I sent, without its noise, added to the believed ball at once (`[world] own_kick =
-    /// "sent"`).
+    /// I sent, without its noise: added to the believed `ball` at once (`[world] own_kick =
+    /// "sent"`), or kept as the framework keeps it for the next [`WorldModel::update`] to add
+    /// if the server executed it (`performed_kicks`).
     pub fn kicked(&mut self, p: &Params, me: &Player, ball: &Ball, power: f64, dir: f64) {
-        self.ball.vel = kicked_vel(p, me, ball, self.ball.vel, power, dir);
-    }
-
-    /// My own kick as the framework keeps it (`[world] own_kick = "performed"`): the next
-    /// [`WorldModel::update`] adds it to the believed ball if the server executed it.
-    pub fn kick_sent(&mut self, me: &Player, power: f64, dir: f64) {
-        self.sent_kick = Some(SentKick {
-            me: *me,
-            power,
-            dir,
-        });
+        if self.performed_kicks {
+            self.sent_kick = Some(SentKick {
+                me: *me,
+                power,
+                dir,
+            });
+        } else {
+            self.ball.vel = kicked_vel(p, me, ball, self.ball.vel, power, dir);
+        }
     }
 
     /// The field as this model pictures it, for the decision code: beliefs as bodies (a
@@ -1428,7 +1431,8 @@ mod tests {
                 vel_seen: 0,
                 ..Belief::default()
             };
-            m.kick_sent(&me, kick.0, kick.1);
+            m.performed_kicks = true;
+            m.kicked(&p, &me, &believed, kick.0, kick.1);
             let mut rng = Pcg64Mcg::seed_from_u64(1);
             assert!(!m.sees(1), "phase 1 has no sight at cycle 1");
             let truth = [me];

@@ -160,6 +160,7 @@ impl World {
         for m in self.models.iter_mut() {
             m.confident_queries = confident;
             m.change_info = change_info;
+            m.performed_kicks = self.config.own_kick == OwnKick::Performed;
             m.unseen_ball_stop = self.config.unseen_ball_stop;
             m.guess_players = self.config.unseen_players == UnseenPlayers::Guessed;
         }
@@ -465,10 +466,7 @@ impl World {
             };
             reports[i] = m.ball_report(p, &me_pl, cmd, *cycle);
             if let Command::Kick { power, dir } = cmd {
-                match config.own_kick {
-                    OwnKick::Sent => m.kicked(p, &me_pl, &b, power, dir),
-                    OwnKick::Performed => m.kick_sent(&me_pl, power, dir),
-                }
+                m.kicked(p, &me_pl, &b, power, dir);
             }
             if config.own_body == OwnBody::DeadReckoned {
                 m.steered(p, &me_pl, cmd);
@@ -499,18 +497,12 @@ impl World {
             m.see(p, who(i), truth, *cycle, &mut streams.perception);
             if let Command::Kick { power, dir } = commands[i] {
                 let me_pl = who(i).body_in(keepers, takers);
-                match config.own_kick {
-                    OwnKick::Sent => {
-                        let b = Ball {
-                            pos: m.ball.pos,
-                            vel: m.ball.vel,
-                            accel: V2::zeros(),
-                        };
-                        m.kicked(p, &me_pl, &b, power, dir);
-                    }
-                    // The next `sense_body` adds it to the ball this sight put in the model.
-                    OwnKick::Performed => m.kick_sent(&me_pl, power, dir),
-                }
+                let b = Ball {
+                    pos: m.ball.pos,
+                    vel: m.ball.vel,
+                    accel: V2::zeros(),
+                };
+                m.kicked(p, &me_pl, &b, power, dir);
             }
         }
         self.advance()
