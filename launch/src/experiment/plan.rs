@@ -763,7 +763,7 @@ mod tests {
             Overrides::default(),
         )
         .unwrap();
-        assert_eq!(p.series.len(), 3 * 10);
+        assert_eq!(p.series.len(), 3 * 12);
         let old = p
             .series
             .iter()
@@ -815,6 +815,7 @@ mod tests {
     /// where the series sets them (`None` where it leaves the default).
     #[derive(Debug, Default)]
     struct ShippedWorld {
+        variant: String,
         follow_through: Option<String>,
         sense_collision: Option<bool>,
         seen_velocity: Option<String>,
@@ -833,6 +834,7 @@ mod tests {
                 let get = |key: &str| world.and_then(|w| w.get(key));
                 let text = |key: &str| get(key).and_then(|v| v.as_str()).map(str::to_string);
                 ShippedWorld {
+                    variant: s.variant.clone(),
                     follow_through: text("follow_through"),
                     sense_collision: get("sense_collision").and_then(|v| v.as_bool()),
                     seen_velocity: text("seen_velocity"),
@@ -880,9 +882,19 @@ mod tests {
             assert_eq!(w.seen_velocity, None, "ablation-simulator");
         }
         // The framework's own-kick bookkeeping and its guesses for what a player does not see
-        // (the default since 2026-12-24): the presets regenerated since run it, every other one
-        // pins the simulator before until its results are regenerated.
-        let regenerated = ["fig4-2", "fig4-3"];
+        // (the default since 2026-12-24): the presets regenerated since run it (the simulator
+        // ablation undoes it in one series on purpose), every other one pins the simulator
+        // before until its results are regenerated.
+        let regenerated = [
+            "fig4-2",
+            "fig4-3",
+            "baselines",
+            "safe-4t",
+            "hashing",
+            "tables",
+            "ablation-simulator",
+        ];
+        let undone = "own kicks as sent, unseen players rolled";
         for (name, text) in all
             .into_iter()
             .chain([("ablation-simulator", ABLATION_SIMULATOR)])
@@ -893,12 +905,14 @@ mod tests {
                     w.unseen_ball_stop,
                     w.unseen_players.as_deref(),
                 );
-                if regenerated.contains(&name) {
+                let before = (Some("sent"), Some(false), Some("rolled"));
+                if name == "ablation-simulator" && w.variant == undone {
+                    assert_eq!(pinned, before, "{name}: {undone}");
+                } else if regenerated.contains(&name) {
                     assert_eq!(pinned, (None, None, None), "{name} runs today's default");
                 } else {
                     assert_eq!(
-                        pinned,
-                        (Some("sent"), Some(false), Some("rolled")),
+                        pinned, before,
                         "{name} pins the simulator its results were made with"
                     );
                 }

@@ -70,15 +70,35 @@ pub(crate) const PALETTE: [RGBColor; 6] = [
 ];
 
 /// Fixed colours for the paper's strategies, so every plot of the project reads the same.
-fn colour(strategy: &str, index: usize) -> RGBColor {
-    const OTHERS: [RGBColor; 6] = PALETTE;
+fn fixed_colour(strategy: &str) -> Option<RGBColor> {
     match strategy {
-        "aarl" if index == 0 => RGBColor(213, 94, 0),
-        "sarsa" if index == 0 => RGBColor(0, 114, 178),
-        "hand-coded" if index == 0 => RGBColor(0, 0, 0),
-        "keepaway" if index == 0 => RGBColor(128, 128, 128),
-        _ => OTHERS[index % OTHERS.len()],
+        "aarl" => Some(RGBColor(213, 94, 0)),
+        "sarsa" => Some(RGBColor(0, 114, 178)),
+        "hand-coded" => Some(RGBColor(0, 0, 0)),
+        "keepaway" => Some(RGBColor(128, 128, 128)),
+        _ => None,
     }
+}
+
+/// One colour per series of a panel: a paper strategy's first series its fixed colour, every
+/// other series (another strategy, or a second series of a strategy, as in a sweep) the
+/// palette's next, so no two series of a panel share one (up to the palette's size).
+fn series_colours(series: &[PlotSeries<'_>]) -> Vec<RGBColor> {
+    let mut next = 0;
+    series
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let first = !series[..i].iter().any(|o| o.strategy == s.strategy);
+            match fixed_colour(s.strategy).filter(|_| first) {
+                Some(c) => c,
+                None => {
+                    next += 1;
+                    PALETTE[(next - 1) % PALETTE.len()]
+                }
+            }
+        })
+        .collect()
 }
 
 fn draw<DB: DrawingBackend>(
@@ -145,21 +165,7 @@ fn draw_panel<DB: DrawingBackend>(
         })
         .draw()?;
 
-    // A strategy's colour; a second series of the same strategy (a sweep) takes the next one.
-    let colours: Vec<RGBColor> = panel
-        .series
-        .iter()
-        .enumerate()
-        .map(|(i, s)| {
-            colour(
-                s.strategy,
-                panel.series[..i]
-                    .iter()
-                    .filter(|o| o.strategy == s.strategy)
-                    .count(),
-            )
-        })
-        .collect();
+    let colours = series_colours(&panel.series);
     // Bands first, so that no band veils another series' line.
     for (s, &c) in panel
         .series
@@ -233,6 +239,32 @@ mod tests {
                 }
             })
             .collect()
+    }
+
+    #[test]
+    fn every_series_of_a_panel_gets_its_own_colour() {
+        let points = curve(12.0, 0.5);
+        let series = |strategy| PlotSeries {
+            strategy,
+            label: strategy.into(),
+            learning: true,
+            points: &points,
+            level: None,
+        };
+        // The baselines' panel: three shaping strategies without a fixed colour, and a sweep's
+        // second aarl series.
+        let panel: Vec<_> = ["aarl", "sarsa", "separation", "role", "combined", "aarl"]
+            .into_iter()
+            .map(series)
+            .collect();
+        let colours = series_colours(&panel);
+        assert_eq!(colours[0], fixed_colour("aarl").unwrap());
+        assert_eq!(colours[1], fixed_colour("sarsa").unwrap());
+        for (i, a) in colours.iter().enumerate() {
+            for b in &colours[i + 1..] {
+                assert_ne!(a, b, "{colours:?}");
+            }
+        }
     }
 
     #[test]
