@@ -386,7 +386,8 @@ pub fn run_all(
             .zip(&outcomes)
             .filter(|(_, o)| matches!(o, Outcome::Finished { .. }))
             .map(|(j, _)| j.cycles as f64 / CYCLES_PER_HOUR)
-            .sum::<f64>(),
+            // Not `sum`: an empty f64 sum is -0.0, printed "-0.0" when every run was reused.
+            .fold(0.0, |hours, h| hours + h),
         bar.elapsed()
     );
     outcomes

@@ -882,18 +882,8 @@ mod tests {
             assert_eq!(w.seen_velocity, None, "ablation-simulator");
         }
         // The framework's own-kick bookkeeping and its guesses for what a player does not see
-        // (the default since 2026-12-24): the presets regenerated since run it (the simulator
-        // ablation undoes it in one series on purpose), every other one pins the simulator
-        // before until its results are regenerated.
-        let regenerated = [
-            "fig4-2",
-            "fig4-3",
-            "baselines",
-            "safe-4t",
-            "hashing",
-            "tables",
-            "ablation-simulator",
-        ];
+        // (the default since 2026-12-24): every committed result was regenerated on it, so no
+        // preset pins the simulator before, but for the one ablation series that undoes it.
         let undone = "own kicks as sent, unseen players rolled";
         for (name, text) in all
             .into_iter()
@@ -905,16 +895,11 @@ mod tests {
                     w.unseen_ball_stop,
                     w.unseen_players.as_deref(),
                 );
-                let before = (Some("sent"), Some(false), Some("rolled"));
                 if name == "ablation-simulator" && w.variant == undone {
+                    let before = (Some("sent"), Some(false), Some("rolled"));
                     assert_eq!(pinned, before, "{name}: {undone}");
-                } else if regenerated.contains(&name) {
-                    assert_eq!(pinned, (None, None, None), "{name} runs today's default");
                 } else {
-                    assert_eq!(
-                        pinned, before,
-                        "{name} pins the simulator its results were made with"
-                    );
+                    assert_eq!(pinned, (None, None, None), "{name} runs today's default");
                 }
             }
         }

@@ -60,13 +60,21 @@ pub fn write_plots(svg: &Path, png: &Path, panels: &[Panel<'_>]) -> Result<(), P
 }
 
 /// Colour-blind-safe colours for series that have no fixed colour.
-pub(crate) const PALETTE: [RGBColor; 6] = [
+/// Twelve colours, so a sweep of five strategies over two settings (tables-4t) repeats none; the
+/// first six are the ones every plot up to six series has always used.
+pub(crate) const PALETTE: [RGBColor; 12] = [
     RGBColor(0, 158, 115),
     RGBColor(230, 159, 0),
     RGBColor(204, 121, 167),
     RGBColor(86, 180, 233),
     RGBColor(120, 94, 240),
     RGBColor(140, 86, 75),
+    RGBColor(153, 153, 51),
+    RGBColor(136, 34, 85),
+    RGBColor(51, 34, 136),
+    RGBColor(68, 170, 153),
+    RGBColor(221, 204, 119),
+    RGBColor(17, 119, 51),
 ];
 
 /// Fixed colours for the paper's strategies, so every plot of the project reads the same.
@@ -260,11 +268,23 @@ mod tests {
         let colours = series_colours(&panel);
         assert_eq!(colours[0], fixed_colour("aarl").unwrap());
         assert_eq!(colours[1], fixed_colour("sarsa").unwrap());
-        for (i, a) in colours.iter().enumerate() {
-            for b in &colours[i + 1..] {
-                assert_ne!(a, b, "{colours:?}");
+        let distinct = |colours: &[RGBColor]| {
+            for (i, a) in colours.iter().enumerate() {
+                for b in &colours[i + 1..] {
+                    assert_ne!(a, b, "{colours:?}");
+                }
             }
-        }
+        };
+        distinct(&colours);
+        // tables-4t's panel: five learners, each at two table sizes.
+        let learners = ["aarl", "sarsa", "separation", "role", "combined"];
+        let panel: Vec<_> = learners
+            .iter()
+            .chain(&learners)
+            .copied()
+            .map(series)
+            .collect();
+        distinct(&series_colours(&panel));
     }
 
     #[test]
