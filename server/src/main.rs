@@ -64,13 +64,15 @@ struct Cli {
     #[arg(long, value_name = "BOOL", default_value_t = true, num_args = 0..=1,
           default_missing_value = "true", action = clap::ArgAction::Set)]
     sense_collision: bool,
-    /// When the hand-coded players see: players (each its own of four phases, the default) or
-    /// teams (one of three phases per team, as the reference runs connected).
-    #[arg(long, default_value = "players", value_parser = parse_kebab::<SeePhases>)]
+    /// When the hand-coded players see: teams (one of three phases per team, as the reference
+    /// runs connected; the default since 2026-12-24) or players (each its own of four phases,
+    /// the late one included; before).
+    #[arg(long, default_value = "teams", value_parser = parse_kebab::<SeePhases>)]
     see_phases: SeePhases,
-    /// What a hand-coded player believes of its own body direction: exact (the default) or
-    /// dead-reckoned (from its commands between sights, as the framework's world model).
-    #[arg(long, default_value = "exact", value_parser = parse_kebab::<OwnBody>)]
+    /// What a hand-coded player believes of its own body direction: dead-reckoned (from its
+    /// commands between sights, as the framework's world model; the default since 2026-12-24)
+    /// or exact (before).
+    #[arg(long, default_value = "dead-reckoned", value_parser = parse_kebab::<OwnBody>)]
     own_body: OwnBody,
     /// Which beliefs a hand-coded player's questions about the others read: every-belief (the
     /// default) or confident (confidence 0.88 or more, as the framework's player queries).

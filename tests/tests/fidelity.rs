@@ -55,13 +55,12 @@ fn four_takeaway_plays_like_rcssserver() {
 }
 
 #[test]
-#[ignore = "goal not met on seed 1 since 2026-12-24: 3-Takeaway median 12.3 s against 10.8 (+14 %; KS p 0.014, mean +8 %, out -1.7 points pass); seed 1 has the highest median of seeds 1-8 with and without the change (11.8 s before, +9 %), and seeds 2-8 meet the goal (docs/fidelity.md)"]
 fn three_takeaway_plays_like_rcssserver() {
     plays_like_rcssserver(3, &["ta3_4v3_40x40.kwy", "ta3_4v3_40x40_trace.kwy"]);
 }
 
 #[test]
-#[ignore = "goal not met yet: 2-Takeaway, seed 1: out -6.7 points (34.2 % against 40.9 %); KS p 0.69, mean +4 %, median +2 % pass; seeds 3, 7 and 8 meet the goal, the others miss it on the out share or on the mean (docs/fidelity.md)"]
+#[ignore = "goal not met yet: 2-Takeaway, seed 1, since 2026-12-24 (the connection rules of the reference runs): mean +15 % (26.71 s against 23.30); KS p 0.070, median +7 %, out -2.9 points pass; seeds 5, 6 and 8 meet the goal, seeds 1-8 pooled miss it by the mean, +11 % (docs/fidelity.md)"]
 fn two_takeaway_plays_like_rcssserver() {
     plays_like_rcssserver(2, &["ta2_3v2_40x40.kwy", "ta2_3v2_40x40_b.kwy"]);
 }

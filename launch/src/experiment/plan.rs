@@ -763,7 +763,7 @@ mod tests {
             Overrides::default(),
         )
         .unwrap();
-        assert_eq!(p.series.len(), 3 * 12);
+        assert_eq!(p.series.len(), 3 * 14);
         let old = p
             .series
             .iter()
@@ -822,6 +822,8 @@ mod tests {
         own_kick: Option<String>,
         unseen_ball_stop: Option<bool>,
         unseen_players: Option<String>,
+        see_phases: Option<String>,
+        own_body: Option<String>,
     }
 
     fn shipped_worlds(name: &str, text: &str) -> Vec<ShippedWorld> {
@@ -841,6 +843,8 @@ mod tests {
                     own_kick: text("own_kick"),
                     unseen_ball_stop: get("unseen_ball_stop").and_then(|v| v.as_bool()),
                     unseen_players: text("unseen_players"),
+                    see_phases: text("see_phases"),
+                    own_body: text("own_body"),
                 }
             })
             .collect()
@@ -900,6 +904,36 @@ mod tests {
                     assert_eq!(pinned, before, "{name}: {undone}");
                 } else {
                     assert_eq!(pinned, (None, None, None), "{name} runs today's default");
+                }
+            }
+        }
+        // The reference runs' connection rule and the framework's dead-reckoned body (the
+        // default since 2026-12-24's stop 36): Fig. 4, the simulator ablation, the baselines and
+        // safe-4t are regenerated on it; every other preset pins the simulator before until its
+        // results are, and the ablation's one series undoes it.
+        let regenerated = [
+            "fig4-2",
+            "fig4-3",
+            "ablation-simulator",
+            "baselines",
+            "safe-4t",
+        ];
+        let undone = "see phases per player, exact body";
+        for (name, text) in all
+            .into_iter()
+            .chain([("ablation-simulator", ABLATION_SIMULATOR)])
+        {
+            for w in shipped_worlds(name, text) {
+                let pinned = (w.see_phases.as_deref(), w.own_body.as_deref());
+                let before = (Some("players"), Some("exact"));
+                if regenerated.contains(&name) && w.variant != undone {
+                    assert_eq!(pinned, (None, None), "{name} runs today's default");
+                } else {
+                    assert_eq!(
+                        pinned, before,
+                        "{name}: {} pins the simulator before",
+                        w.variant
+                    );
                 }
             }
         }

@@ -285,6 +285,14 @@ mod tests {
             .map(series)
             .collect();
         distinct(&series_colours(&panel));
+        // The simulator ablation's panel: both fixed strategies, each on the default and six
+        // variants.
+        let panel: Vec<_> = ["hand-coded", "keepaway"]
+            .iter()
+            .flat_map(|s| std::iter::repeat_n(*s, 7))
+            .map(series)
+            .collect();
+        distinct(&series_colours(&panel));
     }
 
     #[test]

@@ -142,9 +142,8 @@ pub enum FollowThrough {
 #[serde(rename_all = "kebab-case")]
 pub enum SeePhases {
     /// Each player its own of the four tick phases, drawn once per run, the late one
-    /// (sights at 40 and 190 ms: one fresh sight in three cycles) included. The default,
-    /// which every committed result was made with.
-    #[default]
+    /// (sights at 40 and 190 ms: one fresh sight in three cycles) included, which rcssserver
+    /// cannot give a client in synch mode. The default before 2026-12-24 (stop 36).
     Players,
     /// As the reference runs connected: rcssserver reads a client's `(init)` only while it
     /// waits for `(done)` after a `think` (`Stadium::doSendThink`), after that pass's visuals
@@ -153,7 +152,8 @@ pub enum SeePhases {
     /// loop without pauses, so a team connects in one `think` and shares its phase (the
     /// reference trace: the four keepers react to a reset alike by the cycle's place in the
     /// 300 ms period, the three takers alike one cycle apart from them). One of the three
-    /// phases per team, drawn once per run.
+    /// phases per team, drawn once per run. The default since 2026-12-24 (stop 36).
+    #[default]
     Teams,
 }
 
@@ -161,9 +161,7 @@ pub enum SeePhases {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum OwnBody {
-    /// The true direction every cycle. The default, which every committed result was made
-    /// with.
-    #[default]
+    /// The true direction every cycle. The default before 2026-12-24 (stop 36).
     Exact,
     /// The framework's world model (tjpalmer/keepaway `WorldModelUpdate.cc`,
     /// `updateAfterSenseMessage` with `predictStateAfterCommand`): the direction comes from a
@@ -172,7 +170,9 @@ pub enum OwnBody {
     /// `1 + drand(-0.1, 0.1)` of it), and my kicks and dashes go off by the difference. The
     /// reference trace shows it: after a reset, a player that saw the field in the reset
     /// cycle but not the next dashes at its second decision in 98-100 % of episodes (it
-    /// believes its turn was exact), with `exact` in about 80 %.
+    /// believes its turn was exact), with `exact` in about 80 %. The default since
+    /// 2026-12-24 (stop 36).
+    #[default]
     DeadReckoned,
 }
 
@@ -346,12 +346,12 @@ mod tests {
             toml::from_str("follow_through = \"keeper\"\nsense_collision = false").unwrap();
         assert_eq!(c.follow_through, FollowThrough::Keeper);
         assert!(!c.sense_collision);
-        assert_eq!(c.see_phases, SeePhases::Players);
-        assert_eq!(c.own_body, OwnBody::Exact);
-        let c: WorldConfig =
-            toml::from_str("see_phases = \"teams\"\nown_body = \"dead-reckoned\"").unwrap();
         assert_eq!(c.see_phases, SeePhases::Teams);
         assert_eq!(c.own_body, OwnBody::DeadReckoned);
+        let c: WorldConfig =
+            toml::from_str("see_phases = \"players\"\nown_body = \"exact\"").unwrap();
+        assert_eq!(c.see_phases, SeePhases::Players);
+        assert_eq!(c.own_body, OwnBody::Exact);
         assert_eq!(
             WorldConfig::default().player_queries,
             PlayerQueries::EveryBelief

@@ -67,11 +67,11 @@ pub struct World {
     last_end: u8,
     #[serde(skip)]
     pred: Predictions,
-    #[serde(skip)]
+    /// The last step's commands: kept in a checkpoint, since the next `sense_body` reads
+    /// whether a player's kick was executed (`[world] own_kick = "performed"`).
     commands: [Command; MAX_KEEPERS + MAX_TAKERS],
     /// Which of `commands` the last step executed as rcssserver counts them
     /// ([`commands::apply`]'s answer; false for a frozen player's).
-    #[serde(skip)]
     counted: [bool; MAX_KEEPERS + MAX_TAKERS],
     #[serde(skip, default)]
     scratch: CollisionScratchCell,
@@ -753,5 +753,54 @@ mod tests {
             .collect();
         assert!(players.contains(&0));
         assert!(players.windows(2).any(|w| w[0] != w[1]));
+    }
+
+    /// A world decoded from its checkpoint encoding steps on exactly as the original, at
+    /// any cycle: after a kick too, whose execution the next `sense_body` reads (the
+    /// checkpoint once dropped the last step's commands), and on the simulator before
+    /// 2026-12-24's connection and body rules as well.
+    #[test]
+    fn a_world_decoded_from_its_encoding_steps_on_as_the_original() {
+        let cfg = bincode::config::standard();
+        for (see_phases, own_body) in [
+            (SeePhases::default(), OwnBody::default()),
+            (SeePhases::Players, OwnBody::Exact),
+        ] {
+            let config = WorldConfig {
+                takers: 2,
+                taker_control: TakerControl::Keepaway,
+                see_phases,
+                own_body,
+                ..WorldConfig::default()
+            };
+            let mut world = World::new(&config, 3).unwrap();
+            let mut after_kick = 0;
+            for c in 0..3000 {
+                world.step();
+                if c % 37 != 0 {
+                    continue;
+                }
+                after_kick += usize::from(
+                    world
+                        .commands
+                        .iter()
+                        .any(|m| matches!(m, Command::Kick { .. })),
+                );
+                let bytes = bincode::serde::encode_to_vec(&world, cfg).unwrap();
+                let (mut decoded, _): (World, usize) =
+                    bincode::serde::decode_from_slice(&bytes, cfg).unwrap();
+                let mut original = world.clone();
+                for i in 0..20 {
+                    original.step();
+                    decoded.step();
+                    assert!(
+                        original.models == decoded.models
+                            && original.ball().pos == decoded.ball().pos,
+                        "{see_phases:?}/{own_body:?}: decoded at cycle {c} differs {i} steps on"
+                    );
+                }
+            }
+            assert!(after_kick > 10, "checked after {after_kick} kicks");
+        }
     }
 }
