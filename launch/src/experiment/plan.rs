@@ -888,49 +888,62 @@ mod tests {
         // The framework's own-kick bookkeeping and its guesses for what a player does not see
         // (the default since 2026-12-24): every committed result was regenerated on it, so no
         // preset pins the simulator before, but for the one ablation series that undoes it.
-        let undone = "own kicks as sent, unseen players rolled";
-        for (name, text) in all
-            .into_iter()
-            .chain([("ablation-simulator", ABLATION_SIMULATOR)])
-        {
-            for w in shipped_worlds(name, text) {
-                let pinned = (
-                    w.own_kick.as_deref(),
+        let names: Vec<&str> = all.iter().map(|(name, _)| *name).collect();
+        check_default_group(
+            &all,
+            &names,
+            "own kicks as sent, unseen players rolled",
+            |w| {
+                (
+                    w.own_kick.clone(),
                     w.unseen_ball_stop,
-                    w.unseen_players.as_deref(),
-                );
-                if name == "ablation-simulator" && w.variant == undone {
-                    let before = (Some("sent"), Some(false), Some("rolled"));
-                    assert_eq!(pinned, before, "{name}: {undone}");
-                } else {
-                    assert_eq!(pinned, (None, None, None), "{name} runs today's default");
-                }
-            }
-        }
+                    w.unseen_players.clone(),
+                )
+            },
+            (Some("sent".into()), Some(false), Some("rolled".into())),
+        );
         // The reference runs' connection rule and the framework's dead-reckoned body (the
-        // default since 2026-12-24's stop 36): Fig. 4, the simulator ablation, the baselines and
-        // safe-4t are regenerated on it; every other preset pins the simulator before until its
-        // results are, and the ablation's one series undoes it.
-        let regenerated = [
-            "fig4-2",
-            "fig4-3",
-            "ablation-simulator",
-            "baselines",
-            "safe-4t",
-        ];
-        let undone = "see phases per player, exact body";
-        for (name, text) in all
-            .into_iter()
-            .chain([("ablation-simulator", ABLATION_SIMULATOR)])
+        // default since 2026-12-24's stop 36): every committed result but the communication
+        // study and the timing study fig4-3-shm was regenerated on it, so only comms pins the
+        // simulator before, and the ablation's one series undoes it.
+        let regenerated: Vec<&str> = names.iter().copied().filter(|&n| n != "comms").collect();
+        check_default_group(
+            &all,
+            &regenerated,
+            "see phases per player, exact body",
+            |w| (w.see_phases.clone(), w.own_body.clone()),
+            (Some("players".into()), Some("exact".into())),
+        );
+    }
+
+    /// Checks one group of `[world]` settings that became the default: the series of each
+    /// preset in `regenerated` leave them out (today's default), every other preset's series
+    /// pin `before`, and so does the simulator ablation's `undone` series, while its others
+    /// leave them out.
+    fn check_default_group<T: PartialEq + std::fmt::Debug + Default>(
+        all: &[(&str, &str)],
+        regenerated: &[&str],
+        undone: &str,
+        pinned: impl Fn(&ShippedWorld) -> T,
+        before: T,
+    ) {
+        for &(name, text) in all
+            .iter()
+            .chain(&[("ablation-simulator", ABLATION_SIMULATOR)])
         {
+            let runs_default = name == "ablation-simulator" || regenerated.contains(&name);
             for w in shipped_worlds(name, text) {
-                let pinned = (w.see_phases.as_deref(), w.own_body.as_deref());
-                let before = (Some("players"), Some("exact"));
-                if regenerated.contains(&name) && w.variant != undone {
-                    assert_eq!(pinned, (None, None), "{name} runs today's default");
+                let got = pinned(&w);
+                if runs_default && w.variant != undone {
+                    assert_eq!(
+                        got,
+                        T::default(),
+                        "{name}: {} runs today's default",
+                        w.variant
+                    );
                 } else {
                     assert_eq!(
-                        pinned, before,
+                        got, before,
                         "{name}: {} pins the simulator before",
                         w.variant
                     );
