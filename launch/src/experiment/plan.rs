@@ -888,10 +888,9 @@ mod tests {
         // The framework's own-kick bookkeeping and its guesses for what a player does not see
         // (the default since 2026-12-24): every committed result was regenerated on it, so no
         // preset pins the simulator before, but for the one ablation series that undoes it.
-        let names: Vec<&str> = all.iter().map(|(name, _)| *name).collect();
         check_default_group(
             &all,
-            &names,
+            &[],
             "own kicks as sent, unseen players rolled",
             |w| {
                 (
@@ -906,10 +905,9 @@ mod tests {
         // default since 2026-12-24's stop 36): every committed result but the communication
         // study and the timing study fig4-3-shm was regenerated on it, so only comms pins the
         // simulator before, and the ablation's one series undoes it.
-        let regenerated: Vec<&str> = names.iter().copied().filter(|&n| n != "comms").collect();
         check_default_group(
             &all,
-            &regenerated,
+            &["comms"],
             "see phases per player, exact body",
             |w| (w.see_phases.clone(), w.own_body.clone()),
             (Some("players".into()), Some("exact".into())),
@@ -917,24 +915,22 @@ mod tests {
     }
 
     /// Checks one group of `[world]` settings that became the default: the series of each
-    /// preset in `regenerated` leave them out (today's default), every other preset's series
-    /// pin `before`, and so does the simulator ablation's `undone` series, while its others
-    /// leave them out.
+    /// preset in `still_pinned` (not yet regenerated) and the simulator ablation's `undone`
+    /// series pin `before`; every other series leaves them out (today's default).
     fn check_default_group<T: PartialEq + std::fmt::Debug + Default>(
         all: &[(&str, &str)],
-        regenerated: &[&str],
+        still_pinned: &[&str],
         undone: &str,
-        pinned: impl Fn(&ShippedWorld) -> T,
+        keys: impl Fn(&ShippedWorld) -> T,
         before: T,
     ) {
         for &(name, text) in all
             .iter()
             .chain(&[("ablation-simulator", ABLATION_SIMULATOR)])
         {
-            let runs_default = name == "ablation-simulator" || regenerated.contains(&name);
             for w in shipped_worlds(name, text) {
-                let got = pinned(&w);
-                if runs_default && w.variant != undone {
+                let got = keys(&w);
+                if !still_pinned.contains(&name) && w.variant != undone {
                     assert_eq!(
                         got,
                         T::default(),
