@@ -890,7 +890,6 @@ mod tests {
         // preset pins the simulator before, but for the one ablation series that undoes it.
         check_default_group(
             &all,
-            &[],
             "own kicks as sent, unseen players rolled",
             |w| {
                 (
@@ -902,24 +901,23 @@ mod tests {
             (Some("sent".into()), Some(false), Some("rolled".into())),
         );
         // The reference runs' connection rule and the framework's dead-reckoned body (the
-        // default since 2026-12-24's stop 36): every committed result but the communication
-        // study and the timing study fig4-3-shm was regenerated on it, so only comms pins the
-        // simulator before, and the ablation's one series undoes it.
+        // default since 2026-12-24's stop 36): each preset's committed result was regenerated
+        // on it (comms last, in stop 38), so none pins the simulator before, but for the
+        // ablation's one series that undoes it.
         check_default_group(
             &all,
-            &["comms"],
             "see phases per player, exact body",
             |w| (w.see_phases.clone(), w.own_body.clone()),
             (Some("players".into()), Some("exact".into())),
         );
     }
 
-    /// Checks one group of `[world]` settings that became the default: the series of each
-    /// preset in `still_pinned` (not yet regenerated) and the simulator ablation's `undone`
-    /// series pin `before`; every other series leaves them out (today's default).
+    /// Checks one group of `[world]` settings that became the default: the simulator
+    /// ablation's `undone` series pins `before`; every other series of every preset leaves them
+    /// out (today's default). A default that changes again puts its not yet regenerated presets
+    /// here as exceptions until their results are.
     fn check_default_group<T: PartialEq + std::fmt::Debug + Default>(
         all: &[(&str, &str)],
-        still_pinned: &[&str],
         undone: &str,
         keys: impl Fn(&ShippedWorld) -> T,
         before: T,
@@ -930,7 +928,7 @@ mod tests {
         {
             for w in shipped_worlds(name, text) {
                 let got = keys(&w);
-                if !still_pinned.contains(&name) && w.variant != undone {
+                if w.variant != undone {
                     assert_eq!(
                         got,
                         T::default(),
