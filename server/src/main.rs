@@ -5,8 +5,8 @@
 use aarl_server::Profile;
 use aarl_server::run::standalone::{self, StandaloneOptions};
 use aarl_server::sim::config::{
-    FollowThrough, InterceptModel, OwnBody, OwnKick, Perception, PlayerQueries, SeePhases,
-    SeenVelocity, UnseenPlayers,
+    FollowThrough, InterceptModel, OwnBody, OwnKick, Perception, PlayerQueries, SayEncoding,
+    SeePhases, SeenVelocity, UnseenPlayers,
 };
 use clap::Parser;
 use std::path::PathBuf;
@@ -102,6 +102,17 @@ struct Cli {
     /// with).
     #[arg(long, default_value = "guessed", value_parser = parse_kebab::<UnseenPlayers>)]
     unseen_players: UnseenPlayers,
+    /// How exactly a heard say message tells the ball: exact (the sender's belief; the
+    /// default) or characters (one of 73 characters per number, as the framework's say-message
+    /// library writes it: steps of 1.45 m, 0.93 m and 0.074 m/cycle).
+    #[arg(long, default_value = "exact", value_parser = parse_kebab::<SayEncoding>)]
+    say_encoding: SayEncoding,
+    /// The framework's OppPos in the hand-coded players' say messages: the nearest opponent
+    /// seen within 3 m, taken by a listener less sure of it. false (the default; a bare
+    /// --say-opponent is true).
+    #[arg(long, value_name = "BOOL", default_value_t = false, num_args = 0..=1,
+          default_missing_value = "true", action = clap::ArgAction::Set)]
+    say_opponent: bool,
     /// Also write a cycle-by-cycle trace (the format of the reference rcssserver trace) here.
     #[arg(long)]
     trace: Option<PathBuf>,
@@ -233,6 +244,8 @@ fn main() -> ExitCode {
         own_kick: cli.own_kick,
         unseen_ball_stop: cli.unseen_ball_stop,
         unseen_players: cli.unseen_players,
+        say_encoding: cli.say_encoding,
+        say_opponent: cli.say_opponent,
         trace: cli.trace,
         record: cli.record,
         episode_timeout: cli.timeout,

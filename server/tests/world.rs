@@ -117,6 +117,8 @@ fn standalone_csv(seed: u64, dir: &std::path::Path) -> Vec<u8> {
         own_kick: aarl_server::sim::config::OwnKick::Performed,
         unseen_ball_stop: true,
         unseen_players: aarl_server::sim::config::UnseenPlayers::Guessed,
+        say_encoding: aarl_server::sim::config::SayEncoding::Exact,
+        say_opponent: false,
         trace: Some(dir.join("trace.csv")),
         episode_timeout: None,
         record: None,

@@ -5,7 +5,7 @@ use crate::run::episodes::{Summary, write_json_atomic};
 use crate::run::serve::{ServeError, ServeSetup, serve_session};
 use crate::sim::config::{
     FollowThrough, InterceptModel, ObservationMode, OwnBody, OwnKick, Perception, PlayerQueries,
-    SeePhases, SeenVelocity, TakerControl, UnseenPlayers, WorldConfig,
+    SayEncoding, SeePhases, SeenVelocity, TakerControl, UnseenPlayers, WorldConfig,
 };
 use crate::sim::params::Profile;
 use std::path::{Path, PathBuf};
@@ -34,6 +34,8 @@ pub struct StandaloneOptions {
     pub own_kick: OwnKick,
     pub unseen_ball_stop: bool,
     pub unseen_players: UnseenPlayers,
+    pub say_encoding: SayEncoding,
+    pub say_opponent: bool,
     pub episode_timeout: Option<u64>,
     /// Write a cycle-by-cycle trace here (the reference trace's format).
     pub trace: Option<PathBuf>,
@@ -61,6 +63,8 @@ impl StandaloneOptions {
             own_kick: self.own_kick,
             unseen_ball_stop: self.unseen_ball_stop,
             unseen_players: self.unseen_players,
+            say_encoding: self.say_encoding,
+            say_opponent: self.say_opponent,
             episode_timeout: self.episode_timeout,
             taker_control: TakerControl::Keepaway,
             observation: ObservationMode::Exact,

@@ -85,6 +85,15 @@ pub struct WorldConfig {
     /// How a hand-coded player's world model moves the other players between sights (see
     /// [`UnseenPlayers`]).
     pub unseen_players: UnseenPlayers,
+    /// How exactly a heard say message tells the ball (see [`SayEncoding`]).
+    pub say_encoding: SayEncoding,
+    /// The framework's `OppPos` in the hand-coded players' say messages
+    /// (tjpalmer/keepaway `KeepawayPlayer::makeSayMessage`, `WMOppPos::process`,
+    /// `WorldModel::processPerfectHearInfo`): the sender names the opponent nearest it among
+    /// those it saw this cycle within 3 m, and a listener less sure of that player, or holding
+    /// it from an unnamed sighting, puts it there at rest, two cycles old. Off by default
+    /// (measured, docs/fidelity.md).
+    pub say_opponent: bool,
     /// Optional episode time limit in cycles (off in the server).
     pub episode_timeout: Option<u64>,
     pub taker_control: TakerControl,
@@ -253,6 +262,22 @@ pub enum UnseenPlayers {
     Guessed,
 }
 
+/// How exactly the ball in a hand-coded player's say message reaches its teammates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SayEncoding {
+    /// The sender's belief as it is: the simulator the committed results were made with.
+    #[default]
+    Exact,
+    /// As the framework's say-message library writes it (tjpalmer/keepaway
+    /// `player/SayMsgDataTypes.h`, `DataTypes::X`, `Y`, `dX`, `dY`; `BallInfo` in
+    /// `SayMsgTypes.h`): each number is one of 73 characters, x over [−53, 53) m, y over
+    /// [−34, 34) m and the velocity's components over [−2.7, 2.7) m/cycle, so the listener
+    /// decodes the lower edge of a step of 1.45 m, 0.93 m or 0.074 m/cycle, in the sender's
+    /// own frame (the takers, rcssserver's right team, see the field turned half round).
+    Characters,
+}
+
 /// The keeper hold threshold of keepaway_orla (the default; keepaway 0.6 holds at 5 m).
 pub const HOLD_DISTANCE_ORLA: f64 = 10.0;
 
@@ -275,6 +300,8 @@ impl Default for WorldConfig {
             own_kick: OwnKick::default(),
             unseen_ball_stop: true,
             unseen_players: UnseenPlayers::default(),
+            say_encoding: SayEncoding::default(),
+            say_opponent: false,
             episode_timeout: None,
             taker_control: TakerControl::Learning,
             observation: ObservationMode::Exact,
@@ -376,6 +403,12 @@ mod tests {
         );
         let c: WorldConfig = toml::from_str("unseen_players = \"rolled\"").unwrap();
         assert_eq!(c.unseen_players, UnseenPlayers::Rolled);
+        assert_eq!(WorldConfig::default().say_encoding, SayEncoding::Exact);
+        let c: WorldConfig = toml::from_str("say_encoding = \"characters\"").unwrap();
+        assert_eq!(c.say_encoding, SayEncoding::Characters);
+        assert!(!WorldConfig::default().say_opponent);
+        let c: WorldConfig = toml::from_str("say_opponent = true").unwrap();
+        assert!(c.say_opponent);
         let err = toml::from_str::<WorldConfig>("follow_through = \"id\"").unwrap_err();
         assert!(err.to_string().contains("follow_through"), "{err}");
     }

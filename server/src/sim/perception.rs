@@ -44,6 +44,10 @@
 //!   lands: the framework decodes the message with the listener's number
 //!   (`decodeStr(..., getPlayerNumber())` in `processPlayerMessage`), so `OurPos` names the
 //!   listener and `processPerfectHearInfo` drops it (docs/fidelity/say-messages-2t.md).
+//!   Optionally (off by default, measured neutral): the numbers as the framework's say-message
+//!   library writes them, one of 73 characters each (`[world] say_encoding = "characters"`,
+//!   [`BallReport::encoded`]), and the nearest opponent seen within 3 m (`OppPos`, `[world]
+//!   say_opponent`, [`WorldModel::opponent_report`], [`WorldModel::hear_opponent`]).
 //! - **Collisions, optionally** (`[world] sense_collision`; `updateAgentAndBallAfterSense`,
 //!   `updateBallForCollision`): each `sense_body` compares my sensed velocity with the one my
 //!   command should have given me ([`WorldModel::commanded`]); a stop or a reversal with the
@@ -56,9 +60,8 @@
 //!
 //! Not modelled: the observer's own position error (it triangulates from flags at 0.01 steps),
 //! body directions of others beyond what the `see` gives, the framework's own intercept
-//! features for the fastest opponent of its guesses (ours: [`interception_cycles_within`]), the
-//! closest opponent in a say message (`OppPos`, sent only for a taker within 3 m) and the
-//! opponents' say messages.
+//! features for the fastest opponent of its guesses (ours: [`interception_cycles_within`]) and
+//! the opponents' say messages.
 
 use crate::sim::commands::Command;
 use crate::sim::commands::kick_rate_for;
@@ -66,7 +69,7 @@ use crate::sim::geom::{V2, dir, norm_angle, polar, rotate};
 use crate::sim::observe::{change_info_velocity, quantize_point, quantize_velocity};
 use crate::sim::params::Params;
 use crate::sim::physics::{Ball, Player};
-use crate::sim::prediction::{HORIZON, UNREACHABLE, interception_cycles_within};
+use crate::sim::prediction::{DashTable, HORIZON, UNREACHABLE, interception_cycles_within};
 use crate::sim::skills;
 use aarl_protocol::{MAX_KEEPERS, MAX_TAKERS};
 use rand::RngExt;
@@ -184,6 +187,77 @@ pub struct BallReport {
     pub pos: V2,
     pub vel: V2,
     pub ahead: u32,
+}
+
+impl BallReport {
+    /// The report as a listener decodes it from the framework's say message
+    /// ([`crate::sim::config::SayEncoding::Characters`]); `mirrored` for a taker, whose
+    /// frame is the field turned half round.
+    pub fn encoded(self, mirrored: bool) -> BallReport {
+        BallReport {
+            pos: say_point(self.pos, mirrored),
+            vel: say_vector(self.vel, mirrored),
+            ..self
+        }
+    }
+}
+
+/// The opponent a say message names (`OppPos`): its index on its side and where the sender
+/// believes it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OpponentReport {
+    pub index: usize,
+    pub pos: V2,
+}
+
+impl OpponentReport {
+    /// As a listener decodes it from the framework's characters (see [`BallReport::encoded`]).
+    pub fn encoded(self, mirrored: bool) -> OpponentReport {
+        OpponentReport {
+            pos: say_point(self.pos, mirrored),
+            ..self
+        }
+    }
+}
+
+/// A position through the say message's characters, written in the sender's frame (a taker's
+/// is the field turned half round) and read back in the same.
+fn say_point(p: V2, mirrored: bool) -> V2 {
+    let s = if mirrored { -1.0 } else { 1.0 };
+    V2::new(
+        s * say_coordinate(s * p.x, 53.0),
+        s * say_coordinate(s * p.y, 34.0),
+    )
+}
+
+/// A ball velocity through the say message's characters, as [`say_point`].
+fn say_vector(v: V2, mirrored: bool) -> V2 {
+    let s = if mirrored { -1.0 } else { 1.0 };
+    V2::new(s * say_velocity(s * v.x), s * say_velocity(s * v.y))
+}
+
+/// Characters of the framework's say messages (`NUMCHARS`).
+const SAY_CHARS: f32 = 73.0;
+
+/// A position coordinate through one say-message character (`DataTypes::X` and `Y`, in
+/// `float` as there): `(v + half) / (2·half) · 73` truncated to a character, below the range
+/// the first and above it the last, then decoded as that character's lower edge.
+fn say_coordinate(v: f64, half: f64) -> f64 {
+    let (v, h) = (v as f32, half as f32);
+    let i = ((v + h) / (2.0 * h) * SAY_CHARS)
+        .clamp(0.0, SAY_CHARS - 1.0)
+        .trunc();
+    (f64::from(i / SAY_CHARS) * 2.0 * half - half) as f32 as f64
+}
+
+/// A velocity component through one say-message character (`DataTypes::dX` and `dY`: the
+/// `float` component plus the `double` 2.7, handed to the encoder as a `float`).
+fn say_velocity(v: f64) -> f64 {
+    let v = f64::from(v as f32);
+    let i = (((v + 2.7) / 5.4 * f64::from(SAY_CHARS)) as f32)
+        .clamp(0.0, SAY_CHARS - 1.0)
+        .trunc();
+    (f64::from(i / SAY_CHARS) * 5.4 - 2.7) as f32 as f64
 }
 
 /// Which side a player is on and its index there.
@@ -392,6 +466,7 @@ impl WorldModel {
         }
         order[..n].sort_unstable_by(|a, b| a.1.total_cmp(&b.1));
         let mut fastest = (None::<usize>, UNREACHABLE);
+        let table = DashTable::new(p);
         for &(j, _) in &order[..n] {
             let b = &opponents[j];
             let body = Player {
@@ -405,7 +480,7 @@ impl WorldModel {
             } else {
                 fastest.1 as usize
             };
-            let cycles = interception_cycles_within(p, &body, &path, limit);
+            let cycles = interception_cycles_within(p, &table, &body, &path, limit);
             let better = cycles < fastest.1
                 || (cycles == fastest.1
                     && cycles != UNREACHABLE
@@ -993,6 +1068,55 @@ impl WorldModel {
             self.ball.pos = pos;
             self.ball.vel = vel;
             self.ball.seen = c - ((1.0 - conf) * 100.0) as i64;
+        }
+    }
+
+    /// The opponent my say message names (`makeSayMessage`'s `OppPos`): of the opponents I saw
+    /// this cycle within `visible_distance` the one nearest me (`sortClosestTo`), where I believe
+    /// it. A taker looks only at keepers 1 to N: the framework's loop runs over `getNumTakers()`
+    /// opponents (`getOpponentObjectFromIndex(i)`), its own team's size.
+    pub fn opponent_report(
+        &self,
+        side: Me,
+        me: &Player,
+        takers: usize,
+        cycle: u64,
+    ) -> Option<OpponentReport> {
+        let c = cycle as i64;
+        let opponents: &[Belief] = match side {
+            Me::Keeper(_) => &self.takers[..takers],
+            Me::Taker(_) => &self.keepers[..takers],
+        };
+        let mut best: Option<(usize, f64)> = None;
+        for (j, b) in opponents.iter().enumerate() {
+            let d = (b.pos - me.pos).norm();
+            if b.seen == c && d < VISIBLE_DISTANCE && best.is_none_or(|(_, bd)| d < bd) {
+                best = Some((j, d));
+            }
+        }
+        best.map(|(index, _)| OpponentReport {
+            index,
+            pos: opponents[index].pos,
+        })
+    }
+
+    /// A teammate's `OppPos`, heard after my own decision of this cycle, as [`WorldModel::hear`]
+    /// hears the ball (`WMOppPos::process`, `processPerfectHearInfo` with confidence
+    /// `0.99 − 0.01`): taken when my belief of that player is less confident than that or came
+    /// from an unnamed sighting; the player then stands where the sender saw it, at rest, two
+    /// cycles old (`getTimeFromConfidence`), and named.
+    pub fn hear_opponent(&mut self, side: Me, r: OpponentReport, cycle: u64) {
+        let conf = 0.99 - 0.01;
+        let b = match side {
+            Me::Keeper(_) => &mut self.takers[r.index],
+            Me::Taker(_) => &mut self.keepers[r.index],
+        };
+        if b.confidence(cycle) < conf || !b.known {
+            b.pos = r.pos;
+            b.vel = V2::zeros();
+            b.seen = cycle as i64 - ((1.0 - conf) * 100.0) as i64;
+            b.vel_seen = b.seen;
+            b.known = true;
         }
     }
 
@@ -1830,5 +1954,137 @@ mod tests {
             assert_eq!(heard(&team, 0, &mut rng), Some(1));
         }
         assert_eq!(heard(&team[..1], 0, &mut rng), None);
+    }
+
+    /// `SayMsgDataTypes.h`: one character per number, decoded as the lower edge of its step;
+    /// a taker writes in its own frame, the field turned half round.
+    #[test]
+    fn a_say_message_tells_the_ball_in_the_framework_characters() {
+        let r = BallReport {
+            pos: V2::new(0.0, 0.0),
+            vel: V2::new(1.0, 0.0),
+            ahead: 1,
+        };
+        let k = r.encoded(false);
+        // (0 + 53) / 106 · 73 = 36.5 → character 36; (1 + 2.7) / 5.4 · 73 = 50.02 → 50.
+        assert!(
+            (k.pos.x - (36.0 / 73.0 * 106.0 - 53.0)).abs() < 1e-5,
+            "{k:?}"
+        );
+        assert!(
+            (k.pos.y - (36.0 / 73.0 * 68.0 - 34.0)).abs() < 1e-5,
+            "{k:?}"
+        );
+        assert!((k.vel.x - (50.0 / 73.0 * 5.4 - 2.7)).abs() < 1e-5, "{k:?}");
+        assert!((k.vel.y - (36.0 / 73.0 * 5.4 - 2.7)).abs() < 1e-5, "{k:?}");
+        assert_eq!(k.ahead, 1);
+        let t = r.encoded(true);
+        assert!(
+            (t.pos.x + k.pos.x).abs() < 1e-9 && (t.pos.y + k.pos.y).abs() < 1e-9,
+            "{t:?}"
+        );
+        // Every decoded number is at most one step below the true one (above, for a taker).
+        let (sx, sy, sv) = (106.0 / 73.0, 68.0 / 73.0, 5.4 / 73.0);
+        for i in 0..400 {
+            let f = f64::from(i) / 400.0;
+            let r = BallReport {
+                pos: V2::new(-20.0 + 40.0 * f, 20.0 - 40.0 * f * f),
+                vel: V2::new(-2.5 + 5.0 * f, 0.7 * f),
+                ahead: 0,
+            };
+            let (k, t) = (r.encoded(false), r.encoded(true));
+            for (got, want, step) in [
+                (k.pos.x, r.pos.x, sx),
+                (k.pos.y, r.pos.y, sy),
+                (k.vel.x, r.vel.x, sv),
+                (k.vel.y, r.vel.y, sv),
+                (-t.pos.x, -r.pos.x, sx),
+                (-t.vel.y, -r.vel.y, sv),
+            ] {
+                assert!(
+                    got <= want + 1e-5 && want - got < step + 1e-5,
+                    "{got} {want}"
+                );
+            }
+        }
+        // Beyond the range: the first or the last character.
+        let far = BallReport {
+            pos: V2::new(60.0, -40.0),
+            vel: V2::new(3.0, -3.0),
+            ahead: 0,
+        }
+        .encoded(false);
+        assert!(
+            (far.pos.x - (72.0 / 73.0 * 106.0 - 53.0)).abs() < 1e-5,
+            "{far:?}"
+        );
+        assert!(
+            (far.pos.y + 34.0).abs() < 1e-9 && (far.vel.y + 2.7).abs() < 1e-6,
+            "{far:?}"
+        );
+    }
+
+    /// `makeSayMessage`'s `OppPos` and `processPerfectHearInfo`: the nearest opponent seen this
+    /// cycle within 3 m; a listener takes it when less sure of that player or holding it from an
+    /// unnamed sighting.
+    #[test]
+    fn a_say_message_names_the_nearest_opponent_seen_within_three_metres() {
+        let me = Player {
+            pos: V2::new(0.0, 0.0),
+            ..Player::default()
+        };
+        let c = 500u64;
+        let seen = |x: f64, at: u64| Belief {
+            pos: V2::new(x, 0.0),
+            seen: at as i64,
+            vel_seen: at as i64,
+            known: true,
+            ..Belief::default()
+        };
+        let mut m = WorldModel::new(0);
+        m.takers[0] = seen(2.0, c);
+        m.takers[1] = seen(1.0, c - 1); // nearer, but not seen this cycle
+        m.takers[2] = seen(2.5, c);
+        let r = m.opponent_report(Me::Keeper(0), &me, 3, c).unwrap();
+        assert_eq!((r.index, r.pos), (0, V2::new(2.0, 0.0)));
+        m.takers[0] = seen(3.2, c);
+        assert_eq!(
+            m.opponent_report(Me::Keeper(0), &me, 3, c).unwrap().index,
+            2
+        );
+        m.takers[2] = seen(3.1, c);
+        assert_eq!(m.opponent_report(Me::Keeper(0), &me, 3, c), None);
+        // A taker looks at keepers 1 to N only (N = 3 here: keeper 4 is left out).
+        m.keepers[3] = seen(1.0, c);
+        assert_eq!(m.opponent_report(Me::Taker(0), &me, 3, c), None);
+        m.keepers[2] = seen(1.5, c);
+        assert_eq!(m.opponent_report(Me::Taker(0), &me, 3, c).unwrap().index, 2);
+
+        let heard = OpponentReport {
+            index: 1,
+            pos: V2::new(9.0, 9.0),
+        };
+        let mut l = WorldModel::new(0);
+        l.takers[1] = seen(5.0, c - 2); // confidence 0.98: not below the message's
+        l.hear_opponent(Me::Keeper(1), heard, c);
+        assert_eq!(l.takers[1].pos, V2::new(5.0, 0.0));
+        l.takers[1] = seen(5.0, c - 3);
+        l.takers[1].vel = V2::new(0.5, 0.0);
+        l.hear_opponent(Me::Keeper(1), heard, c);
+        let b = l.takers[1];
+        assert_eq!(
+            (b.pos, b.vel, b.seen, b.known),
+            (heard.pos, V2::zeros(), c as i64 - 2, true)
+        );
+        // Seen this very cycle, but unnamed: the message still wins.
+        l.takers[1] = Belief {
+            known: false,
+            ..seen(5.0, c)
+        };
+        l.hear_opponent(Me::Keeper(1), heard, c);
+        assert_eq!((l.takers[1].pos, l.takers[1].known), (heard.pos, true));
+        // A taker hears about a keeper.
+        l.hear_opponent(Me::Taker(0), heard, c);
+        assert_eq!(l.keepers[1].pos, heard.pos);
     }
 }

@@ -89,7 +89,7 @@ pub fn sort_by_key(ids: &mut [usize], key: impl Fn(usize) -> f64) {
 /// [`Params`]: after `k` dashes a player whose stored velocity was `w` has moved
 /// `w·geo[k] + push[k]·u` (valid while the speed limit does not bind).
 #[derive(Debug, Clone, Copy)]
-struct DashTable {
+pub struct DashTable {
     /// `Σ_{j<k} decay^j`.
     geo: [f64; HORIZON + 1],
     /// Distance covered by `k` dashes from rest.
@@ -97,7 +97,8 @@ struct DashTable {
 }
 
 impl DashTable {
-    fn new(p: &Params) -> DashTable {
+    /// Tabulates the dashes for `p`: a search over several players builds this once.
+    pub fn new(p: &Params) -> DashTable {
         let a = p.max_power * p.dash_power_rate * p.effort;
         let d = p.player_decay;
         let mut t = DashTable {
@@ -127,13 +128,15 @@ pub fn interception_cycles(p: &Params, me: &Player, ball_pos: &[V2; HORIZON + 1]
 
 /// [`interception_cycles`] looking no further than `max_cycles` (≤ [`HORIZON`]): a search
 /// that only needs to know whether a player beats a known number of cycles can stop there.
+/// `table` is [`DashTable::new`] of `p`, built once by a caller that asks about several players.
 pub fn interception_cycles_within(
     p: &Params,
+    table: &DashTable,
     me: &Player,
     ball_pos: &[V2; HORIZON + 1],
     max_cycles: usize,
 ) -> u32 {
-    interception_cycles_with(p, &DashTable::new(p), me, ball_pos, max_cycles.min(HORIZON))
+    interception_cycles_with(p, table, me, ball_pos, max_cycles.min(HORIZON))
 }
 
 /// [`interception_cycles`] looking no further than `max_cycles`.

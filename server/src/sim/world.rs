@@ -7,7 +7,7 @@
 use crate::sim::commands::{self, Command};
 use crate::sim::config::{
     ActionError, ConfigError, InterceptModel, ObservationMode, OwnBody, OwnKick, Perception,
-    PlayerQueries, SeePhases, SeenVelocity, TakerControl, UnseenPlayers, WorldConfig,
+    PlayerQueries, SayEncoding, SeePhases, SeenVelocity, TakerControl, UnseenPlayers, WorldConfig,
 };
 use crate::sim::geom::V2;
 use crate::sim::keepers::{self, KeeperMemory, KeeperView};
@@ -415,6 +415,7 @@ impl World {
             deciders.learning(macros, (ball, keepers, takers), &mut commands[nk..nk + n]);
         }
         let mut reports = [None; MAX_BODIES];
+        let mut opponent_reports = [None; MAX_BODIES];
         for (i, m) in models[..hand_coded].iter_mut().enumerate() {
             let (b, ks, ts) = m.picture(n);
             let me_pl = who(i).body_in(&ks, &ts);
@@ -464,7 +465,18 @@ impl World {
                     deciders.hand_coded(who(i), (&b, ks, ts), sure, known)
                 }
             };
-            reports[i] = m.ball_report(p, &me_pl, cmd, *cycle);
+            let report = m.ball_report(p, &me_pl, cmd, *cycle);
+            reports[i] = match config.say_encoding {
+                SayEncoding::Exact => report,
+                SayEncoding::Characters => report.map(|r| r.encoded(i >= nk)),
+            };
+            if config.say_opponent {
+                let r = m.opponent_report(who(i), &me_pl, n, *cycle);
+                opponent_reports[i] = match config.say_encoding {
+                    SayEncoding::Exact => r,
+                    SayEncoding::Characters => r.map(|r| r.encoded(i >= nk)),
+                };
+            }
             if let Command::Kick { power, dir } = cmd {
                 m.kicked(p, &me_pl, &b, power, dir);
             }
@@ -485,6 +497,9 @@ impl World {
             };
             if let Some(r) = reports[first + j] {
                 models[i].hear(&team[i - first], r, *cycle);
+            }
+            if let Some(r) = opponent_reports[first + j] {
+                models[i].hear_opponent(who(i), r, *cycle);
             }
         }
         // A sight that came after the decision: it replaces what the model believed, and my
