@@ -5,8 +5,8 @@
 use aarl_server::Profile;
 use aarl_server::run::standalone::{self, StandaloneOptions};
 use aarl_server::sim::config::{
-    FollowThrough, InterceptModel, OwnBody, OwnKick, Perception, PlayerQueries, SayEncoding,
-    SeePhases, SeenVelocity, UnseenPlayers,
+    FollowThrough, HearAt, InterceptModel, OwnBody, OwnKick, Perception, PlayerQueries,
+    SayEncoding, SeePhases, SeenVelocity, UnseenPlayers,
 };
 use clap::Parser;
 use std::path::PathBuf;
@@ -113,6 +113,11 @@ struct Cli {
     #[arg(long, value_name = "BOOL", default_value_t = false, num_args = 0..=1,
           default_missing_value = "true", action = clap::ArgAction::Set)]
     say_opponent: bool,
+    /// When a hand-coded player takes in the say message it heard: decision (right after the
+    /// decision of the cycle it was said in; the default) or next-sense (at the next cycle's
+    /// sense_body update, as the framework's updateAll does).
+    #[arg(long, default_value = "decision", value_parser = parse_kebab::<HearAt>)]
+    hear_at: HearAt,
     /// Also write a cycle-by-cycle trace (the format of the reference rcssserver trace) here.
     #[arg(long)]
     trace: Option<PathBuf>,
@@ -246,6 +251,7 @@ fn main() -> ExitCode {
         unseen_players: cli.unseen_players,
         say_encoding: cli.say_encoding,
         say_opponent: cli.say_opponent,
+        hear_at: cli.hear_at,
         trace: cli.trace,
         record: cli.record,
         episode_timeout: cli.timeout,

@@ -119,6 +119,7 @@ fn standalone_csv(seed: u64, dir: &std::path::Path) -> Vec<u8> {
         unseen_players: aarl_server::sim::config::UnseenPlayers::Guessed,
         say_encoding: aarl_server::sim::config::SayEncoding::Exact,
         say_opponent: false,
+        hear_at: aarl_server::sim::config::HearAt::Decision,
         trace: Some(dir.join("trace.csv")),
         episode_timeout: None,
         record: None,

@@ -15,7 +15,7 @@ use std::time::Instant;
 
 /// Version 3 keeps the last step's commands, which version 2 dropped (a run resumed from it
 /// lost the kicks of the cycle before its checkpoint).
-const MAGIC: &[u8; 8] = b"AARLSRV3";
+const MAGIC: &[u8; 8] = b"AARLSRV4";
 
 /// What the server saved; fields in the order they are encoded (bincode is positional, so
 /// [`SavedRef`] must list the same fields in the same order).

@@ -4,8 +4,8 @@
 use crate::run::episodes::{Summary, write_json_atomic};
 use crate::run::serve::{ServeError, ServeSetup, serve_session};
 use crate::sim::config::{
-    FollowThrough, InterceptModel, ObservationMode, OwnBody, OwnKick, Perception, PlayerQueries,
-    SayEncoding, SeePhases, SeenVelocity, TakerControl, UnseenPlayers, WorldConfig,
+    FollowThrough, HearAt, InterceptModel, ObservationMode, OwnBody, OwnKick, Perception,
+    PlayerQueries, SayEncoding, SeePhases, SeenVelocity, TakerControl, UnseenPlayers, WorldConfig,
 };
 use crate::sim::params::Profile;
 use std::path::{Path, PathBuf};
@@ -36,6 +36,7 @@ pub struct StandaloneOptions {
     pub unseen_players: UnseenPlayers,
     pub say_encoding: SayEncoding,
     pub say_opponent: bool,
+    pub hear_at: HearAt,
     pub episode_timeout: Option<u64>,
     /// Write a cycle-by-cycle trace here (the reference trace's format).
     pub trace: Option<PathBuf>,
@@ -65,6 +66,7 @@ impl StandaloneOptions {
             unseen_players: self.unseen_players,
             say_encoding: self.say_encoding,
             say_opponent: self.say_opponent,
+            hear_at: self.hear_at,
             episode_timeout: self.episode_timeout,
             taker_control: TakerControl::Keepaway,
             observation: ObservationMode::Exact,

@@ -94,6 +94,8 @@ pub struct WorldConfig {
     /// it from an unnamed sighting, puts it there at rest, two cycles old. Off by default
     /// (measured, docs/fidelity.md).
     pub say_opponent: bool,
+    /// When a hand-coded player takes in the say message it heard (see [`HearAt`]).
+    pub hear_at: HearAt,
     /// Optional episode time limit in cycles (off in the server).
     pub episode_timeout: Option<u64>,
     pub taker_control: TakerControl,
@@ -278,6 +280,23 @@ pub enum SayEncoding {
     Characters,
 }
 
+/// When a hand-coded player's world model takes in the teammate's say message it heard.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum HearAt {
+    /// Right after the decision of the cycle it was said in, against the beliefs of that cycle:
+    /// the simulator the committed results were made with.
+    #[default]
+    Decision,
+    /// As the framework does (tjpalmer/keepaway `SenseHandler::analyzePlayerMessage` stores it,
+    /// `WorldModel::updateAll` processes it, and only a `sense_body` or a `see` wakes the main
+    /// loop, `waitForNewInformation`): at the next cycle's `sense_body` update, after the
+    /// beliefs were moved on to that cycle and before its `see`, with that cycle's time. The
+    /// message's cycle count (1) then moves the ball on to the cycle it is taken in, not one
+    /// further.
+    NextSense,
+}
+
 /// The keeper hold threshold of keepaway_orla (the default; keepaway 0.6 holds at 5 m).
 pub const HOLD_DISTANCE_ORLA: f64 = 10.0;
 
@@ -302,6 +321,7 @@ impl Default for WorldConfig {
             unseen_players: UnseenPlayers::default(),
             say_encoding: SayEncoding::default(),
             say_opponent: false,
+            hear_at: HearAt::default(),
             episode_timeout: None,
             taker_control: TakerControl::Learning,
             observation: ObservationMode::Exact,
@@ -409,6 +429,9 @@ mod tests {
         assert!(!WorldConfig::default().say_opponent);
         let c: WorldConfig = toml::from_str("say_opponent = true").unwrap();
         assert!(c.say_opponent);
+        assert_eq!(WorldConfig::default().hear_at, HearAt::Decision);
+        let c: WorldConfig = toml::from_str("hear_at = \"next-sense\"").unwrap();
+        assert_eq!(c.hear_at, HearAt::NextSense);
         let err = toml::from_str::<WorldConfig>("follow_through = \"id\"").unwrap_err();
         assert!(err.to_string().contains("follow_through"), "{err}");
     }

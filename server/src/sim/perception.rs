@@ -47,7 +47,9 @@
 //!   Optionally (off by default, measured neutral): the numbers as the framework's say-message
 //!   library writes them, one of 73 characters each (`[world] say_encoding = "characters"`,
 //!   [`BallReport::encoded`]), and the nearest opponent seen within 3 m (`OppPos`, `[world]
-//!   say_opponent`, [`WorldModel::opponent_report`], [`WorldModel::hear_opponent`]).
+//!   say_opponent`, [`WorldModel::opponent_report`], [`WorldModel::hear_opponent`]), and the
+//!   message taken in at the next `sense_body` update, as the framework's `updateAll` does
+//!   (`[world] hear_at = "next-sense"`, [`WorldModel::pending`]).
 //! - **Collisions, optionally** (`[world] sense_collision`; `updateAgentAndBallAfterSense`,
 //!   `updateBallForCollision`): each `sense_body` compares my sensed velocity with the one my
 //!   command should have given me ([`WorldModel::commanded`]); a stop or a reversal with the
@@ -182,7 +184,7 @@ pub enum Look {
 /// The ball as a say message tells it (`BallInfo`): where it is and how fast, and how many
 /// cycles the listener moves it on (1 for what the sender believes now, 0 for the ball after
 /// the sender's pass kick, which is already a cycle ahead).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct BallReport {
     pub pos: V2,
     pub vel: V2,
@@ -204,7 +206,7 @@ impl BallReport {
 
 /// The opponent a say message names (`OppPos`): its index on its side and where the sender
 /// believes it.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct OpponentReport {
     pub index: usize,
     pub pos: V2,
@@ -328,6 +330,11 @@ pub struct WorldModel {
     /// framework guesses (see [`WorldModel::guess_moves`]).
     #[serde(default)]
     pub guess_players: bool,
+    /// `[world] hear_at = "next-sense"`: the say message I heard after my last decision (its
+    /// ball and opponent parts), kept for my next `sense_body` update to take in
+    /// ([`WorldModel::update`]).
+    #[serde(default)]
+    pub pending: Option<(Option<BallReport>, Option<OpponentReport>)>,
 }
 
 /// A kick command as my world model keeps it until the next `sense_body` (`queuedCommands`):
@@ -355,6 +362,7 @@ impl WorldModel {
             sent_kick: None,
             unseen_ball_stop: false,
             guess_players: false,
+            pending: None,
         }
     }
 
@@ -562,6 +570,16 @@ impl WorldModel {
         match me {
             Me::Keeper(k) => self.keepers[k] = own,
             Me::Taker(t) => self.takers[t] = own,
+        }
+        // `[world] hear_at = "next-sense"`: `updateAll` processes the stored message after the
+        // `sense_body` update and before this cycle's `see`.
+        if let Some((ball, opponent)) = self.pending.take() {
+            if let Some(r) = ball {
+                self.hear(&self_pl, r, cycle);
+            }
+            if let Some(r) = opponent {
+                self.hear_opponent(me, r, cycle);
+            }
         }
         if self.sees(cycle) {
             self.see(p, me, (ball, keepers, takers), cycle, rng);
@@ -2086,5 +2104,50 @@ mod tests {
         // A taker hears about a keeper.
         l.hear_opponent(Me::Taker(0), heard, c);
         assert_eq!(l.keepers[1].pos, heard.pos);
+    }
+
+    /// `[world] hear_at = "next-sense"`: the message heard after a decision is taken in at the
+    /// next `sense_body` update, after the beliefs moved on to that cycle, so its ball is moved
+    /// on by its cycle count only, not once more by the update.
+    #[test]
+    fn a_message_kept_for_the_next_sense_body_moves_the_ball_on_once() {
+        let p = Params::v15();
+        let mut rng = Pcg64Mcg::seed_from_u64(1);
+        let keepers = [Player::at(0.0, 0.0), Player::at(20.0, 0.0)];
+        let takers = [Player::at(5.0, 5.0)];
+        let ball = Ball {
+            pos: v2(10.0, 0.0),
+            ..Ball::default()
+        };
+        let report = BallReport {
+            pos: v2(10.0, 0.0),
+            vel: v2(1.0, 0.0),
+            ahead: 1,
+        };
+        let mut m = WorldModel::new(0);
+        assert!(!m.sees(1), "no sight at cycle 1 to cover the message");
+        m.pending = Some((Some(report), None));
+        m.update(
+            &p,
+            Me::Keeper(0),
+            (&ball, &keepers, &takers),
+            (1, None),
+            &mut rng,
+        );
+        assert_eq!(m.pending, None);
+        assert!((m.ball.pos - v2(11.0, 0.0)).norm() < 1e-9, "{:?}", m.ball);
+        assert!((m.ball.vel - v2(0.94, 0.0)).norm() < 1e-9, "{:?}", m.ball);
+        assert_eq!(m.ball.seen, 1 - 2);
+        // Taken in right after the decision instead, the next update moves it on again.
+        let mut d = WorldModel::new(0);
+        d.hear(&keepers[0], report, 0);
+        d.update(
+            &p,
+            Me::Keeper(0),
+            (&ball, &keepers, &takers),
+            (1, None),
+            &mut rng,
+        );
+        assert!((d.ball.pos - v2(11.94, 0.0)).norm() < 1e-9, "{:?}", d.ball);
     }
 }

@@ -6,8 +6,9 @@
 
 use crate::sim::commands::{self, Command};
 use crate::sim::config::{
-    ActionError, ConfigError, InterceptModel, ObservationMode, OwnBody, OwnKick, Perception,
-    PlayerQueries, SayEncoding, SeePhases, SeenVelocity, TakerControl, UnseenPlayers, WorldConfig,
+    ActionError, ConfigError, HearAt, InterceptModel, ObservationMode, OwnBody, OwnKick,
+    Perception, PlayerQueries, SayEncoding, SeePhases, SeenVelocity, TakerControl, UnseenPlayers,
+    WorldConfig,
 };
 use crate::sim::geom::V2;
 use crate::sim::keepers::{self, KeeperMemory, KeeperView};
@@ -495,10 +496,15 @@ impl World {
             let Some(j) = perception::heard(team, i - first, &mut streams.perception) else {
                 continue;
             };
-            if let Some(r) = reports[first + j] {
+            let (ball_part, opponent_part) = (reports[first + j], opponent_reports[first + j]);
+            if config.hear_at == HearAt::NextSense {
+                models[i].pending = Some((ball_part, opponent_part));
+                continue;
+            }
+            if let Some(r) = ball_part {
                 models[i].hear(&team[i - first], r, *cycle);
             }
-            if let Some(r) = opponent_reports[first + j] {
+            if let Some(r) = opponent_part {
                 models[i].hear_opponent(who(i), r, *cycle);
             }
         }
