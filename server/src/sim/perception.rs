@@ -204,6 +204,9 @@ impl BallReport {
     }
 }
 
+/// What a listener takes from one say message: its ball part and its opponent part.
+pub type SayMessage = (Option<BallReport>, Option<OpponentReport>);
+
 /// The opponent a say message names (`OppPos`): its index on its side and where the sender
 /// believes it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -334,7 +337,7 @@ pub struct WorldModel {
     /// ball and opponent parts), kept for my next `sense_body` update to take in
     /// ([`WorldModel::update`]).
     #[serde(default)]
-    pub pending: Option<(Option<BallReport>, Option<OpponentReport>)>,
+    pub pending: Option<SayMessage>,
 }
 
 /// A kick command as my world model keeps it until the next `sense_body` (`queuedCommands`):
@@ -573,13 +576,8 @@ impl WorldModel {
         }
         // `[world] hear_at = "next-sense"`: `updateAll` processes the stored message after the
         // `sense_body` update and before this cycle's `see`.
-        if let Some((ball, opponent)) = self.pending.take() {
-            if let Some(r) = ball {
-                self.hear(&self_pl, r, cycle);
-            }
-            if let Some(r) = opponent {
-                self.hear_opponent(me, r, cycle);
-            }
+        if let Some(message) = self.pending.take() {
+            self.take_in(&self_pl, me, message, cycle);
         }
         if self.sees(cycle) {
             self.see(p, me, (ball, keepers, takers), cycle, rng);
@@ -1116,6 +1114,17 @@ impl WorldModel {
             index,
             pos: opponents[index].pos,
         })
+    }
+
+    /// A teammate's say message, its ball part by [`WorldModel::hear`] and its opponent part by
+    /// [`WorldModel::hear_opponent`].
+    pub fn take_in(&mut self, me: &Player, side: Me, (ball, opponent): SayMessage, cycle: u64) {
+        if let Some(r) = ball {
+            self.hear(me, r, cycle);
+        }
+        if let Some(r) = opponent {
+            self.hear_opponent(side, r, cycle);
+        }
     }
 
     /// A teammate's `OppPos`, heard after my own decision of this cycle, as [`WorldModel::hear`]

@@ -496,16 +496,10 @@ impl World {
             let Some(j) = perception::heard(team, i - first, &mut streams.perception) else {
                 continue;
             };
-            let (ball_part, opponent_part) = (reports[first + j], opponent_reports[first + j]);
-            if config.hear_at == HearAt::NextSense {
-                models[i].pending = Some((ball_part, opponent_part));
-                continue;
-            }
-            if let Some(r) = ball_part {
-                models[i].hear(&team[i - first], r, *cycle);
-            }
-            if let Some(r) = opponent_part {
-                models[i].hear_opponent(who(i), r, *cycle);
+            let message = (reports[first + j], opponent_reports[first + j]);
+            match config.hear_at {
+                HearAt::Decision => models[i].take_in(&team[i - first], who(i), message, *cycle),
+                HearAt::NextSense => models[i].pending = Some(message),
             }
         }
         // A sight that came after the decision: it replaces what the model believed, and my
