@@ -60,7 +60,9 @@
 //!   `training` message wipes the model (`WorldModel::resetEpisode`): nothing is known until
 //!   the next `see`.
 //!
-//! Not modelled: the observer's own position error (it triangulates from flags at 0.01 steps),
+//! Not modelled: the observer's own position error (the framework's particle filter over the
+//! flags puts it a median 2.4 cm off, the same for everything seen in one `see`, so relative
+//! vectors keep rcssserver's; docs/fidelity/analysis/self_localisation.py),
 //! body directions of others beyond what the `see` gives, the framework's own intercept
 //! features for the fastest opponent of its guesses (ours: [`interception_cycles_within`]) and
 //! the opponents' say messages.
