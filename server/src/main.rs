@@ -65,8 +65,9 @@ struct Cli {
           default_missing_value = "true", action = clap::ArgAction::Set)]
     sense_collision: bool,
     /// When the hand-coded players see: teams (one of three phases per team, as the reference
-    /// runs connected; the default since 2026-12-24) or players (each its own of four phases,
-    /// the late one included; before).
+    /// runs connected; the default since 2026-12-24), reference (as teams, the takers one
+    /// think behind the keepers, as in the reference runs) or players (each its own of four
+    /// phases, the late one included; before).
     #[arg(long, default_value = "teams", value_parser = parse_kebab::<SeePhases>)]
     see_phases: SeePhases,
     /// What a hand-coded player believes of its own body direction: dead-reckoned (from its

@@ -166,6 +166,27 @@ pub enum SeePhases {
     /// phases per team, drawn once per run. The default since 2026-12-24 (stop 36).
     #[default]
     Teams,
+    /// As `Teams`, with the takers one `think` behind the keepers modulo the three-cycle
+    /// period, as in the reference runs. Before the game starts rcssserver sleeps 50 ms before
+    /// every `think` (`Stadium::doSendThink`, "still waiting for players to connect"), so the
+    /// `sleep 2` between `handcrafted.sh`'s keeper and taker loops is a fixed number of thinks
+    /// on one machine, and the relation of the two teams' phases comes out the same in every
+    /// run. The reference trace shows that number as 1 modulo 3: the takers react to a reset
+    /// one cycle after the keepers. The keepers' phase is drawn once per run. The streams
+    /// are those of `Teams`: the takers' draw is made and replaced.
+    Reference,
+}
+
+impl SeePhases {
+    /// The phase of a player connected one `think` after one on `phase`: its sights come a
+    /// cycle later ([`crate::sim::perception::WorldModel::sees`]), 1 -> 3 -> 2 -> 1.
+    pub fn one_think_later(phase: u8) -> u8 {
+        match phase {
+            1 => 3,
+            3 => 2,
+            _ => 1,
+        }
+    }
 }
 
 /// What a hand-coded player believes its body direction is.
@@ -399,6 +420,8 @@ mod tests {
             toml::from_str("see_phases = \"players\"\nown_body = \"exact\"").unwrap();
         assert_eq!(c.see_phases, SeePhases::Players);
         assert_eq!(c.own_body, OwnBody::Exact);
+        let c: WorldConfig = toml::from_str("see_phases = \"reference\"").unwrap();
+        assert_eq!(c.see_phases, SeePhases::Reference);
         assert_eq!(
             WorldConfig::default().player_queries,
             PlayerQueries::EveryBelief

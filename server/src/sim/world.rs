@@ -148,9 +148,12 @@ impl World {
                     *m = WorldModel::new(rng.random_range(0..4u8));
                 }
             }
-            SeePhases::Teams => {
+            SeePhases::Teams | SeePhases::Reference => {
                 let keepers = rng.random_range(1..4u8);
-                let takers = rng.random_range(1..4u8);
+                let mut takers = rng.random_range(1..4u8);
+                if self.config.see_phases == SeePhases::Reference {
+                    takers = SeePhases::one_think_later(keepers);
+                }
                 for (i, m) in self.models.iter_mut().enumerate() {
                     *m = WorldModel::new(if i < nk { keepers } else { takers });
                 }
@@ -768,6 +771,26 @@ mod tests {
             .collect();
         assert!(players.contains(&0));
         assert!(players.windows(2).any(|w| w[0] != w[1]));
+    }
+
+    /// `[world] see_phases = "reference"`: each team one phase, the takers' the one a `think`
+    /// after the keepers' gives, so every taker sees a cycle after the keepers do; the keepers'
+    /// phase is the one `teams` draws for the same seed.
+    #[test]
+    fn reference_phases_put_the_takers_a_think_behind_the_keepers() {
+        let mut seen = [false; 4];
+        for seed in 0..30 {
+            let ph = phases(SeePhases::Reference, seed);
+            assert!(ph[..4].iter().all(|&x| x == ph[0]), "{ph:?}");
+            assert!(ph[4..].iter().all(|&x| x == ph[4]), "{ph:?}");
+            assert_eq!(ph[0], phases(SeePhases::Teams, seed)[0]);
+            let (keeper, taker) = (WorldModel::new(ph[0]), WorldModel::new(ph[4]));
+            for c in 0..6 {
+                assert_eq!(taker.sees(c + 1), keeper.sees(c), "{ph:?} cycle {c}");
+            }
+            seen[usize::from(ph[0])] = true;
+        }
+        assert_eq!(seen, [false, true, true, true]);
     }
 
     /// A world decoded from its checkpoint encoding steps on exactly as the original, at
