@@ -150,10 +150,12 @@ impl World {
             }
             SeePhases::Teams | SeePhases::Reference => {
                 let keepers = rng.random_range(1..4u8);
-                let mut takers = rng.random_range(1..4u8);
-                if self.config.see_phases == SeePhases::Reference {
-                    takers = SeePhases::one_think_later(keepers);
-                }
+                // Drawn in both modes, so `reference` keeps every other draw of `teams`.
+                let drawn = rng.random_range(1..4u8);
+                let takers = match self.config.see_phases {
+                    SeePhases::Reference => SeePhases::one_think_later(keepers),
+                    _ => drawn,
+                };
                 for (i, m) in self.models.iter_mut().enumerate() {
                     *m = WorldModel::new(if i < nk { keepers } else { takers });
                 }
