@@ -64,20 +64,21 @@ struct Cli {
     #[arg(long, value_name = "BOOL", default_value_t = true, num_args = 0..=1,
           default_missing_value = "true", action = clap::ArgAction::Set)]
     sense_collision: bool,
-    /// When the hand-coded players see: teams (one of three phases per team, as the reference
-    /// runs connected; the default since 2026-12-24), reference (as teams, the takers one
-    /// think behind the keepers, as in the reference runs) or players (each its own of four
-    /// phases, the late one included; before).
-    #[arg(long, default_value = "teams", value_parser = parse_kebab::<SeePhases>)]
+    /// When the hand-coded players see: reference (one of three phases per team, the takers one
+    /// think behind the keepers, as in the reference runs; the default since 2026-12-25),
+    /// teams (one of three phases per team, each drawn; 2026-12-24 to -25) or players (each
+    /// its own of four phases, the late one included; before).
+    #[arg(long, default_value = "reference", value_parser = parse_kebab::<SeePhases>)]
     see_phases: SeePhases,
     /// What a hand-coded player believes of its own body direction: dead-reckoned (from its
     /// commands between sights, as the framework's world model; the default since 2026-12-24)
     /// or exact (before).
     #[arg(long, default_value = "dead-reckoned", value_parser = parse_kebab::<OwnBody>)]
     own_body: OwnBody,
-    /// Which beliefs a hand-coded player's questions about the others read: every-belief (the
-    /// default) or confident (confidence 0.88 or more, as the framework's player queries).
-    #[arg(long, default_value = "every-belief", value_parser = parse_kebab::<PlayerQueries>)]
+    /// Which beliefs a hand-coded player's questions about the others read: confident
+    /// (confidence 0.88 or more, as the framework's player queries; the default since
+    /// 2026-12-25) or every-belief (before).
+    #[arg(long, default_value = "confident", value_parser = parse_kebab::<PlayerQueries>)]
     player_queries: PlayerQueries,
     /// What a hand-coded player makes of a seen velocity: change-info (rcssserver's quantised
     /// change info, as the framework reads it; the default since 2026-12-22) or rounded (the
@@ -103,21 +104,21 @@ struct Cli {
     /// with).
     #[arg(long, default_value = "guessed", value_parser = parse_kebab::<UnseenPlayers>)]
     unseen_players: UnseenPlayers,
-    /// How exactly a heard say message tells the ball: exact (the sender's belief; the
-    /// default) or characters (one of 73 characters per number, as the framework's say-message
-    /// library writes it: steps of 1.45 m, 0.93 m and 0.074 m/cycle).
-    #[arg(long, default_value = "exact", value_parser = parse_kebab::<SayEncoding>)]
+    /// How exactly a heard say message tells the ball: characters (one of 73 characters per
+    /// number, as the framework's say-message library writes it: steps of 1.45 m, 0.93 m and
+    /// 0.074 m/cycle; the default since 2026-12-25) or exact (the sender's belief; before).
+    #[arg(long, default_value = "characters", value_parser = parse_kebab::<SayEncoding>)]
     say_encoding: SayEncoding,
     /// The framework's OppPos in the hand-coded players' say messages: the nearest opponent
-    /// seen within 3 m, taken by a listener less sure of it. false (the default; a bare
-    /// --say-opponent is true).
-    #[arg(long, value_name = "BOOL", default_value_t = false, num_args = 0..=1,
+    /// seen within 3 m, taken by a listener less sure of it. true (the default since
+    /// 2026-12-25; a bare --say-opponent too) or false (before).
+    #[arg(long, value_name = "BOOL", default_value_t = true, num_args = 0..=1,
           default_missing_value = "true", action = clap::ArgAction::Set)]
     say_opponent: bool,
-    /// When a hand-coded player takes in the say message it heard: decision (right after the
-    /// decision of the cycle it was said in; the default) or next-sense (at the next cycle's
-    /// sense_body update, as the framework's updateAll does).
-    #[arg(long, default_value = "decision", value_parser = parse_kebab::<HearAt>)]
+    /// When a hand-coded player takes in the say message it heard: next-sense (at the next
+    /// cycle's sense_body update, as the framework's updateAll does; the default since
+    /// 2026-12-25) or decision (right after the decision of the cycle it was said in; before).
+    #[arg(long, default_value = "next-sense", value_parser = parse_kebab::<HearAt>)]
     hear_at: HearAt,
     /// Also write a cycle-by-cycle trace (the format of the reference rcssserver trace) here.
     #[arg(long)]

@@ -1,12 +1,10 @@
 //! The simulator against the real server (issue 9's goal, `docs/fidelity.md`): ten simulated
 //! hours of a reference setup through `aarl-server --standalone`, checked with
 //! `aarl compare --goal` against rcssserver's logs (copies in `tests/data/rcssserver`): KS
-//! p >= 0.01, mean and median within 10 %, share ending out within 5 points. Setups that do
-//! not meet the goal yet are `#[ignore]`d with what they miss; `cargo test --release --test
-//! fidelity -- --include-ignored` runs them all. The `*_with_the_reference_runs_phases` tests
-//! run each setup with `--see-phases reference` (the takers one `think` behind the keepers, as
-//! in the reference runs; an option since stop 40, docs/fidelity.md, "The reference runs' phase
-//! relation"), with which every setup meets the goal.
+//! p >= 0.01, mean and median within 10 %, share ending out within 5 points. Every setup runs
+//! the default options; 2-Takeaway meets the goal since the takers see one `think` behind the
+//! keepers, as in the reference runs (`see_phases = "reference"`, the default since stop 41;
+//! docs/fidelity.md, "The reference runs' phase relation").
 
 use aarl_tests::{bin_dir, run_aarl, wait_bounded};
 use std::path::PathBuf;
@@ -22,15 +20,14 @@ fn reference(logs: &[&str]) -> String {
     format!("rcssserver={}", paths.join("+"))
 }
 
-/// Simulates `takers`-Takeaway for 10 hours with seed 1 (and the `aarl-server` `flags`) and
-/// asserts that it meets the goal against the pooled `logs`.
-fn plays_like_rcssserver(takers: usize, logs: &[&str], flags: &[&str]) {
+/// Simulates `takers`-Takeaway for 10 hours with seed 1 and asserts that it meets the goal
+/// against the pooled `logs`.
+fn plays_like_rcssserver(takers: usize, logs: &[&str]) {
     let tmp = tempfile::tempdir().unwrap();
     let run = tmp.path().join("run");
     let mut server = Command::new(bin_dir().join("aarl-server"))
         .args(["--standalone", "--takers", &takers.to_string()])
         .args(["--hours", "10", "--seed", "1"])
-        .args(flags)
         .arg("--out")
         .arg(&run)
         .stdout(Stdio::null())
@@ -60,33 +57,15 @@ const FOUR: [&str; 2] = ["ta4_5v4_40x40.kwy", "ta4_5v4_40x40_b.kwy"];
 
 #[test]
 fn four_takeaway_plays_like_rcssserver() {
-    plays_like_rcssserver(4, &FOUR, &[]);
+    plays_like_rcssserver(4, &FOUR);
 }
 
 #[test]
 fn three_takeaway_plays_like_rcssserver() {
-    plays_like_rcssserver(3, &THREE, &[]);
+    plays_like_rcssserver(3, &THREE);
 }
 
 #[test]
-#[ignore = "goal not met yet: 2-Takeaway, seed 1, since 2026-12-24 (the connection rules of the reference runs): mean +15 % (26.71 s against 23.30); KS p 0.070, median +7 %, out -2.9 points pass; seeds 5, 6 and 8 meet the goal, seeds 1-8 pooled miss it by the mean, +11 % (docs/fidelity.md); with --see-phases reference it meets it (the test below)"]
 fn two_takeaway_plays_like_rcssserver() {
-    plays_like_rcssserver(2, &TWO, &[]);
-}
-
-const REFERENCE_PHASES: [&str; 2] = ["--see-phases", "reference"];
-
-#[test]
-fn four_takeaway_plays_like_rcssserver_with_the_reference_runs_phases() {
-    plays_like_rcssserver(4, &FOUR, &REFERENCE_PHASES);
-}
-
-#[test]
-fn three_takeaway_plays_like_rcssserver_with_the_reference_runs_phases() {
-    plays_like_rcssserver(3, &THREE, &REFERENCE_PHASES);
-}
-
-#[test]
-fn two_takeaway_plays_like_rcssserver_with_the_reference_runs_phases() {
-    plays_like_rcssserver(2, &TWO, &REFERENCE_PHASES);
+    plays_like_rcssserver(2, &TWO);
 }

@@ -763,7 +763,7 @@ mod tests {
             Overrides::default(),
         )
         .unwrap();
-        assert_eq!(p.series.len(), 3 * 14);
+        assert_eq!(p.series.len(), 3 * 18);
         let old = p
             .series
             .iter()
@@ -824,6 +824,8 @@ mod tests {
         unseen_players: Option<String>,
         see_phases: Option<String>,
         own_body: Option<String>,
+        /// `player_queries`, `hear_at`, `say_encoding`, `say_opponent`.
+        framework_four: (Option<String>, Option<String>, Option<String>, Option<bool>),
     }
 
     fn shipped_worlds(name: &str, text: &str) -> Vec<ShippedWorld> {
@@ -845,6 +847,12 @@ mod tests {
                     unseen_players: text("unseen_players"),
                     see_phases: text("see_phases"),
                     own_body: text("own_body"),
+                    framework_four: (
+                        text("player_queries"),
+                        text("hear_at"),
+                        text("say_encoding"),
+                        get("say_opponent").and_then(|v| v.as_bool()),
+                    ),
                 }
             })
             .collect()
@@ -890,7 +898,6 @@ mod tests {
         // preset pins the simulator before, but for the one ablation series that undoes it.
         check_default_group(
             &all,
-            "own kicks as sent, unseen players rolled",
             |w| {
                 (
                     w.own_kick.clone(),
@@ -898,50 +905,76 @@ mod tests {
                     w.unseen_players.clone(),
                 )
             },
-            (Some("sent".into()), Some(false), Some("rolled".into())),
+            |_, variant| match variant {
+                "own kicks as sent, unseen players rolled" => {
+                    (Some("sent".into()), Some(false), Some("rolled".into()))
+                }
+                _ => Default::default(),
+            },
         );
-        // The reference runs' connection rule and the framework's dead-reckoned body (the
-        // default since 2026-12-24's stop 36): each preset's committed result was regenerated
-        // on it (comms last, in stop 38), so none pins the simulator before, but for the
-        // ablation's one series that undoes it.
+        // The framework's dead-reckoned body (the default since 2026-12-24's stop 36): each
+        // preset's committed result was regenerated on it (comms last, in stop 38).
         check_default_group(
             &all,
-            "see phases per player, exact body",
-            |w| (w.see_phases.clone(), w.own_body.clone()),
-            (Some("players".into()), Some("exact".into())),
+            |w| w.own_body.clone(),
+            |_, variant| match variant {
+                "see phases per player, exact body" => Some("exact".into()),
+                _ => None,
+            },
+        );
+        // The framework's last four mechanisms (the default since stop 41), with the same
+        // presets not yet regenerated pinning the simulator before.
+        check_default_group(
+            &all,
+            |w| w.framework_four.clone(),
+            |name, variant| match (name, variant) {
+                (_, "every belief queried, exact say, heard at decision")
+                | ("comms" | "comms-safe" | "hashing" | "tables" | "tables-4t", _) => (
+                    Some("every-belief".into()),
+                    Some("decision".into()),
+                    Some("exact".into()),
+                    Some(false),
+                ),
+                _ => Default::default(),
+            },
+        );
+        // The see phases: per team (stop 36) and the takers one think behind the keepers as in
+        // the reference runs (the default since stop 41). The presets whose committed results
+        // are not yet regenerated on it pin the one they were made with.
+        check_default_group(
+            &all,
+            |w| w.see_phases.clone(),
+            |name, variant| match (name, variant) {
+                (_, "see phases per player, exact body") => Some("players".into()),
+                (_, "takers' see phase drawn") => Some("teams".into()),
+                ("comms" | "comms-safe" | "hashing" | "tables" | "tables-4t", _) => {
+                    Some("teams".into())
+                }
+                _ => None,
+            },
         );
     }
 
-    /// Checks one group of `[world]` settings that became the default: the simulator
-    /// ablation's `undone` series pins `before`; every other series of every preset leaves them
-    /// out (today's default). A default that changes again puts its not yet regenerated presets
-    /// here as exceptions until their results are.
-    fn check_default_group<T: PartialEq + std::fmt::Debug + Default>(
+    /// Checks one group of `[world]` settings that became the default: each series of each
+    /// preset (and the simulator ablation's) runs `expected(preset, variant)`, today's default
+    /// (`T::default()`, the keys left out) but for the ablation's series that undo it and the
+    /// presets not yet regenerated on it.
+    fn check_default_group<T: PartialEq + std::fmt::Debug>(
         all: &[(&str, &str)],
-        undone: &str,
         keys: impl Fn(&ShippedWorld) -> T,
-        before: T,
+        expected: impl Fn(&str, &str) -> T,
     ) {
         for &(name, text) in all
             .iter()
             .chain(&[("ablation-simulator", ABLATION_SIMULATOR)])
         {
             for w in shipped_worlds(name, text) {
-                let got = keys(&w);
-                if w.variant != undone {
-                    assert_eq!(
-                        got,
-                        T::default(),
-                        "{name}: {} runs today's default",
-                        w.variant
-                    );
-                } else {
-                    assert_eq!(
-                        got, before,
-                        "{name}: {} pins the simulator before",
-                        w.variant
-                    );
-                }
+                assert_eq!(
+                    keys(&w),
+                    expected(name, &w.variant),
+                    "{name}: {} runs the simulator its results were made on",
+                    w.variant
+                );
             }
         }
     }

@@ -91,8 +91,8 @@ pub struct WorldConfig {
     /// (tjpalmer/keepaway `KeepawayPlayer::makeSayMessage`, `WMOppPos::process`,
     /// `WorldModel::processPerfectHearInfo`): the sender names the opponent nearest it among
     /// those it saw this cycle within 3 m, and a listener less sure of that player, or holding
-    /// it from an unnamed sighting, puts it there at rest, two cycles old. Off by default
-    /// (measured, docs/fidelity.md).
+    /// it from an unnamed sighting, puts it there at rest, two cycles old. On by default since
+    /// 2026-12-25 (stop 41; off before, docs/fidelity.md).
     pub say_opponent: bool,
     /// When a hand-coded player takes in the say message it heard (see [`HearAt`]).
     pub hear_at: HearAt,
@@ -163,8 +163,8 @@ pub enum SeePhases {
     /// loop without pauses, so a team connects in one `think` and shares its phase (the
     /// reference trace: the four keepers react to a reset alike by the cycle's place in the
     /// 300 ms period, the three takers alike one cycle apart from them). One of the three
-    /// phases per team, drawn once per run. The default since 2026-12-24 (stop 36).
-    #[default]
+    /// phases per team, drawn once per run. The default from 2026-12-24 (stop 36) to
+    /// 2026-12-25 (stop 41).
     Teams,
     /// As `Teams`, with the takers one `think` behind the keepers modulo the three-cycle
     /// period, as in the reference runs. Before the game starts rcssserver sleeps 50 ms before
@@ -173,7 +173,9 @@ pub enum SeePhases {
     /// on one machine, and the relation of the two teams' phases comes out the same in every
     /// run. The reference trace shows that number as 1 modulo 3: the takers react to a reset
     /// one cycle after the keepers. The keepers' phase is drawn once per run. The streams
-    /// are those of `Teams`: the takers' draw is made and replaced.
+    /// are those of `Teams`: the takers' draw is made and replaced. The default since
+    /// 2026-12-25 (stop 41).
+    #[default]
     Reference,
 }
 
@@ -213,8 +215,7 @@ pub enum OwnBody {
 #[serde(rename_all = "kebab-case")]
 pub enum PlayerQueries {
     /// Every belief, however old (the framework's confidence threshold only in the holder's
-    /// state variables). The default, which every committed result was made with.
-    #[default]
+    /// state variables). The default until 2026-12-25 (stop 40).
     EveryBelief,
     /// As the framework asks them: every iteration over players (tjpalmer/keepaway
     /// `WorldModel.cc` `iterateObjectNext`, called by `getClosestInSetTo`,
@@ -226,7 +227,9 @@ pub enum PlayerQueries {
     /// keeper, the get-open cones and congestion, `holdBall`'s, `kickTo`'s and
     /// `interceptClose`'s nearest opponent, the marker's cones and the takers' closest to the
     /// ball are over the confident beliefs only; and `calculateStateBall`'s stop rule (an
-    /// opponent at the ball) asks the beliefs, not the true positions.
+    /// opponent at the ball) asks the beliefs, not the true positions. The default since
+    /// 2026-12-25 (stop 41).
+    #[default]
     Confident,
 }
 
@@ -289,15 +292,16 @@ pub enum UnseenPlayers {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum SayEncoding {
-    /// The sender's belief as it is: the simulator the committed results were made with.
-    #[default]
+    /// The sender's belief as it is: the default until 2026-12-25 (stop 40).
     Exact,
     /// As the framework's say-message library writes it (tjpalmer/keepaway
     /// `player/SayMsgDataTypes.h`, `DataTypes::X`, `Y`, `dX`, `dY`; `BallInfo` in
     /// `SayMsgTypes.h`): each number is one of 73 characters, x over [−53, 53) m, y over
     /// [−34, 34) m and the velocity's components over [−2.7, 2.7) m/cycle, so the listener
     /// decodes the lower edge of a step of 1.45 m, 0.93 m or 0.074 m/cycle, in the sender's
-    /// own frame (the takers, rcssserver's right team, see the field turned half round).
+    /// own frame (the takers, rcssserver's right team, see the field turned half round). The
+    /// default since 2026-12-25 (stop 41).
+    #[default]
     Characters,
 }
 
@@ -305,16 +309,16 @@ pub enum SayEncoding {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum HearAt {
-    /// Right after the decision of the cycle it was said in, against the beliefs of that cycle:
-    /// the simulator the committed results were made with.
-    #[default]
+    /// Right after the decision of the cycle it was said in, against the beliefs of that cycle
+    /// (a cycle early): the default until 2026-12-25 (stop 40).
     Decision,
     /// As the framework does (tjpalmer/keepaway `SenseHandler::analyzePlayerMessage` stores it,
     /// `WorldModel::updateAll` processes it, and only a `sense_body` or a `see` wakes the main
     /// loop, `waitForNewInformation`): at the next cycle's `sense_body` update, after the
     /// beliefs were moved on to that cycle and before its `see`, with that cycle's time. The
     /// message's cycle count (1) then moves the ball on to the cycle it is taken in, not one
-    /// further.
+    /// further. The default since 2026-12-25 (stop 41).
+    #[default]
     NextSense,
 }
 
@@ -341,7 +345,7 @@ impl Default for WorldConfig {
             unseen_ball_stop: true,
             unseen_players: UnseenPlayers::default(),
             say_encoding: SayEncoding::default(),
-            say_opponent: false,
+            say_opponent: true,
             hear_at: HearAt::default(),
             episode_timeout: None,
             taker_control: TakerControl::Learning,
@@ -414,20 +418,20 @@ mod tests {
             toml::from_str("follow_through = \"keeper\"\nsense_collision = false").unwrap();
         assert_eq!(c.follow_through, FollowThrough::Keeper);
         assert!(!c.sense_collision);
-        assert_eq!(c.see_phases, SeePhases::Teams);
+        assert_eq!(c.see_phases, SeePhases::Reference);
         assert_eq!(c.own_body, OwnBody::DeadReckoned);
         let c: WorldConfig =
             toml::from_str("see_phases = \"players\"\nown_body = \"exact\"").unwrap();
         assert_eq!(c.see_phases, SeePhases::Players);
         assert_eq!(c.own_body, OwnBody::Exact);
-        let c: WorldConfig = toml::from_str("see_phases = \"reference\"").unwrap();
-        assert_eq!(c.see_phases, SeePhases::Reference);
+        let c: WorldConfig = toml::from_str("see_phases = \"teams\"").unwrap();
+        assert_eq!(c.see_phases, SeePhases::Teams);
         assert_eq!(
             WorldConfig::default().player_queries,
-            PlayerQueries::EveryBelief
+            PlayerQueries::Confident
         );
-        let c: WorldConfig = toml::from_str("player_queries = \"confident\"").unwrap();
-        assert_eq!(c.player_queries, PlayerQueries::Confident);
+        let c: WorldConfig = toml::from_str("player_queries = \"every-belief\"").unwrap();
+        assert_eq!(c.player_queries, PlayerQueries::EveryBelief);
         assert_eq!(
             WorldConfig::default().seen_velocity,
             SeenVelocity::ChangeInfo
@@ -446,15 +450,15 @@ mod tests {
         );
         let c: WorldConfig = toml::from_str("unseen_players = \"rolled\"").unwrap();
         assert_eq!(c.unseen_players, UnseenPlayers::Rolled);
-        assert_eq!(WorldConfig::default().say_encoding, SayEncoding::Exact);
-        let c: WorldConfig = toml::from_str("say_encoding = \"characters\"").unwrap();
-        assert_eq!(c.say_encoding, SayEncoding::Characters);
-        assert!(!WorldConfig::default().say_opponent);
-        let c: WorldConfig = toml::from_str("say_opponent = true").unwrap();
-        assert!(c.say_opponent);
-        assert_eq!(WorldConfig::default().hear_at, HearAt::Decision);
-        let c: WorldConfig = toml::from_str("hear_at = \"next-sense\"").unwrap();
-        assert_eq!(c.hear_at, HearAt::NextSense);
+        assert_eq!(WorldConfig::default().say_encoding, SayEncoding::Characters);
+        let c: WorldConfig = toml::from_str("say_encoding = \"exact\"").unwrap();
+        assert_eq!(c.say_encoding, SayEncoding::Exact);
+        assert!(WorldConfig::default().say_opponent);
+        let c: WorldConfig = toml::from_str("say_opponent = false").unwrap();
+        assert!(!c.say_opponent);
+        assert_eq!(WorldConfig::default().hear_at, HearAt::NextSense);
+        let c: WorldConfig = toml::from_str("hear_at = \"decision\"").unwrap();
+        assert_eq!(c.hear_at, HearAt::Decision);
         let err = toml::from_str::<WorldConfig>("follow_through = \"id\"").unwrap_err();
         assert!(err.to_string().contains("follow_through"), "{err}");
     }
