@@ -922,34 +922,38 @@ mod tests {
                 _ => None,
             },
         );
-        // The framework's last four mechanisms (the default since stop 41), with the same
-        // presets not yet regenerated pinning the simulator before.
+        // The presets whose committed results are not yet regenerated on stop 41's default:
+        // they pin the simulator of stops 36-40 (each team's phase drawn, the four off).
+        let before_stop_41 =
+            |name: &str| ["comms", "comms-safe", "hashing", "tables", "tables-4t"].contains(&name);
+        // The framework's last four mechanisms (the default since stop 41).
         check_default_group(
             &all,
             |w| w.framework_four.clone(),
-            |name, variant| match (name, variant) {
-                (_, "every belief queried, exact say, heard at decision")
-                | ("comms" | "comms-safe" | "hashing" | "tables" | "tables-4t", _) => (
-                    Some("every-belief".into()),
-                    Some("decision".into()),
-                    Some("exact".into()),
-                    Some(false),
-                ),
-                _ => Default::default(),
+            |name, variant| {
+                if variant == "every belief queried, exact say, heard at decision"
+                    || before_stop_41(name)
+                {
+                    (
+                        Some("every-belief".into()),
+                        Some("decision".into()),
+                        Some("exact".into()),
+                        Some(false),
+                    )
+                } else {
+                    Default::default()
+                }
             },
         );
         // The see phases: per team (stop 36) and the takers one think behind the keepers as in
-        // the reference runs (the default since stop 41). The presets whose committed results
-        // are not yet regenerated on it pin the one they were made with.
+        // the reference runs (the default since stop 41).
         check_default_group(
             &all,
             |w| w.see_phases.clone(),
-            |name, variant| match (name, variant) {
-                (_, "see phases per player, exact body") => Some("players".into()),
-                (_, "takers' see phase drawn") => Some("teams".into()),
-                ("comms" | "comms-safe" | "hashing" | "tables" | "tables-4t", _) => {
-                    Some("teams".into())
-                }
+            |name, variant| match variant {
+                "see phases per player, exact body" => Some("players".into()),
+                "takers' see phase drawn" => Some("teams".into()),
+                _ if before_stop_41(name) => Some("teams".into()),
                 _ => None,
             },
         );
